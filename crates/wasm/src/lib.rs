@@ -1,0 +1,131 @@
+//! The wasm-bindgen boundary of fewimu — the only crate that knows about JavaScript.
+//!
+//! Every export takes and returns flat typed arrays (`Float32Array` for samples and
+//! positions, frames × channels row-major) and numbers; every fallible export returns
+//! `Result<_, JsError>`, so a bad argument arrives in JavaScript as a thrown `Error`
+//! whose message names the function and the cause. Nothing here panics on bad input;
+//! a panic hook (installed at start) routes an unexpected panic to `console.error`
+//! with its location before the module traps.
+
+use wasm_bindgen::prelude::*;
+
+mod skeleton;
+pub use skeleton::{demo_skeleton, demo_walk, JsSkeleton};
+
+/// The SQL that creates the motion database, every file of `schema/` in order.
+pub const SCHEMA_SQL: &str = concat!(
+    include_str!("../../../schema/001_motion.sql"),
+    "\n",
+    include_str!("../../../schema/010_keywords_seed.sql"),
+);
+
+#[wasm_bindgen(start)]
+fn start() {
+    std::panic::set_hook(Box::new(|info| {
+        web_sys::console::error_1(&format!("fewimu panicked: {info}").into());
+    }));
+}
+
+/// Converts a crate error into a JS `Error` whose message starts with the export's name.
+pub(crate) fn js_error(function: &str, err: impl std::fmt::Display) -> JsError {
+    JsError::new(&format!("{function}: {err}"))
+}
+
+/// The package version (`Cargo.toml`).
+#[wasm_bindgen]
+pub fn version() -> String {
+    env!("CARGO_PKG_VERSION").to_owned()
+}
+
+/// The SQL that creates the motion database (see `schema/`).
+#[wasm_bindgen(js_name = schemaSql)]
+pub fn schema_sql() -> String {
+    SCHEMA_SQL.to_owned()
+}
+
+/// Centred moving average over `window` samples (odd). Ends use a shrinking symmetric
+/// window; the output has the input's length.
+#[wasm_bindgen(js_name = movingAverage)]
+pub fn moving_average(x: &[f32], window: usize) -> Result<Vec<f32>, JsError> {
+    fewimu_signal::moving_average(x, window).map_err(|e| js_error("movingAverage", e))
+}
+
+/// [`moving_average`] for each channel of frames × `channels` row-major data.
+#[wasm_bindgen(js_name = movingAverageChannels)]
+pub fn moving_average_channels(
+    data: &[f32],
+    channels: usize,
+    window: usize,
+) -> Result<Vec<f32>, JsError> {
+    fewimu_signal::moving_average_channels(data, channels, window)
+        .map_err(|e| js_error("movingAverageChannels", e))
+}
+
+/// Band-limited (anti-aliased) resampling of one channel from `rateInHz` to `rateOutHz`.
+#[wasm_bindgen]
+pub fn resample(
+    x: &[f32],
+    #[wasm_bindgen(js_name = rateInHz)] rate_in_hz: f64,
+    #[wasm_bindgen(js_name = rateOutHz)] rate_out_hz: f64,
+) -> Result<Vec<f32>, JsError> {
+    fewimu_signal::resample(x, rate_in_hz, rate_out_hz).map_err(|e| js_error("resample", e))
+}
+
+/// [`resample`] for each channel of frames × `channels` row-major data.
+#[wasm_bindgen(js_name = resampleChannels)]
+pub fn resample_channels(
+    data: &[f32],
+    channels: usize,
+    #[wasm_bindgen(js_name = rateInHz)] rate_in_hz: f64,
+    #[wasm_bindgen(js_name = rateOutHz)] rate_out_hz: f64,
+) -> Result<Vec<f32>, JsError> {
+    fewimu_signal::resample_channels(data, channels, rate_in_hz, rate_out_hz)
+        .map_err(|e| js_error("resampleChannels", e))
+}
+
+/// `‖a‖ − g` per frame of interleaved x, y, z accelerations in m/s²; `gMps2` defaults to
+/// standard gravity.
+#[wasm_bindgen(js_name = normMinusG)]
+pub fn norm_minus_g(
+    #[wasm_bindgen(js_name = accXyzMps2)] acc_xyz_mps2: &[f32],
+    #[wasm_bindgen(js_name = gMps2)] g_mps2: Option<f32>,
+) -> Result<Vec<f32>, JsError> {
+    fewimu_signal::norm_minus_g(
+        acc_xyz_mps2,
+        g_mps2.unwrap_or(fewimu_signal::STANDARD_GRAVITY_MPS2),
+    )
+    .map_err(|e| js_error("normMinusG", e))
+}
+
+/// The dissertation's accelerometer pre-processing: resample to `rateOutHz` (default
+/// 25), moving average over `window` samples (default 5), then `‖a‖ − g`.
+#[wasm_bindgen(js_name = preprocessAcc)]
+pub fn preprocess_acc(
+    #[wasm_bindgen(js_name = accXyzMps2)] acc_xyz_mps2: &[f32],
+    #[wasm_bindgen(js_name = rateInHz)] rate_in_hz: f64,
+    #[wasm_bindgen(js_name = rateOutHz)] rate_out_hz: Option<f64>,
+    window: Option<usize>,
+    #[wasm_bindgen(js_name = gMps2)] g_mps2: Option<f32>,
+) -> Result<Vec<f32>, JsError> {
+    let mut p = fewimu_signal::PreprocessParams::new(rate_in_hz);
+    if let Some(r) = rate_out_hz {
+        p.rate_out_hz = r;
+    }
+    if let Some(w) = window {
+        p.window = w;
+    }
+    if let Some(g) = g_mps2 {
+        p.g_mps2 = g;
+    }
+    fewimu_signal::preprocess_acc(acc_xyz_mps2, p).map_err(|e| js_error("preprocessAcc", e))
+}
+
+/// Number of frames [`resample`] returns for `framesIn` input frames.
+#[wasm_bindgen(js_name = resampledLength)]
+pub fn resampled_length(
+    #[wasm_bindgen(js_name = framesIn)] frames_in: usize,
+    #[wasm_bindgen(js_name = rateInHz)] rate_in_hz: f64,
+    #[wasm_bindgen(js_name = rateOutHz)] rate_out_hz: f64,
+) -> usize {
+    fewimu_signal::resampled_len(frames_in, rate_in_hz, rate_out_hz)
+}

@@ -1,0 +1,20 @@
+# Sourced by the other scripts: paths, PATH and logging shared by setup, build and test.
+set -euo pipefail
+ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+export ROOT
+# npm's binaryen (wasm-opt) must come before any system wasm-opt: Debian's binaryen 108
+# writes modules that fail to load with wasm-bindgen 0.2.130 (TOOLCHAIN.md).
+export PATH="$ROOT/node_modules/.bin:$HOME/.cargo/bin:$PATH"
+export CHROMIUM="${CHROMIUM:-/usr/bin/chromium}"
+export CHROMEDRIVER="${CHROMEDRIVER:-/usr/bin/chromedriver}"
+export FEWIMU_DATA="${FEWIMU_DATA:-$ROOT/../shared/data}"
+
+_t0=$(date +%s)
+step() { printf '\n\033[1m[fewimu %4ss] %s\033[0m\n' "$(( $(date +%s) - _t0 ))" "$*"; }
+note() { printf '[fewimu]   %s\n' "$*"; }
+die() { printf '[fewimu] error: %s\n' "$*" >&2; exit 1; }
+
+# The wasm-bindgen version pinned in the workspace (`wasm-bindgen = "=X"`).
+pinned_wasm_bindgen() {
+  sed -n 's/^wasm-bindgen = "=\([0-9.]*\)".*/\1/p' "$ROOT/Cargo.toml"
+}

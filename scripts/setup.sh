@@ -1,0 +1,64 @@
+#!/usr/bin/env bash
+# Installs everything fewimu needs to build and test, skipping what is already there:
+# the wasm32 target, wasm-pack, wasm-bindgen-cli (exactly the pinned version), Debian's
+# Chromium + ChromeDriver, and the npm packages (which bring wasm-opt via `binaryen`).
+# Nothing downloads a binary at build or run time. A cold run takes ~10 minutes on a
+# 2-core machine (compiling the two cargo tools); a warm run, a second.
+source "$(dirname "${BASH_SOURCE[0]}")/lib.sh"
+cd "$ROOT"
+
+WASM_PACK_VERSION=0.15.1
+WB_VERSION="$(pinned_wasm_bindgen)"
+[ -n "$WB_VERSION" ] || die "Cargo.toml does not pin wasm-bindgen as \"=X.Y.Z\""
+
+step "setup: Rust target wasm32-unknown-unknown"
+if rustup target list --installed | grep -qx wasm32-unknown-unknown; then
+  note "present"
+else
+  rustup target add wasm32-unknown-unknown
+fi
+
+step "setup: wasm-pack $WASM_PACK_VERSION"
+if [ "$(wasm-pack --version 2>/dev/null)" = "wasm-pack $WASM_PACK_VERSION" ]; then
+  note "present"
+else
+  note "compiling from crates.io (3-5 minutes cold)…"
+  cargo install wasm-pack --version "$WASM_PACK_VERSION" --locked
+fi
+
+step "setup: wasm-bindgen-cli $WB_VERSION (must equal the pinned wasm-bindgen)"
+if [ "$(wasm-bindgen --version 2>/dev/null)" = "wasm-bindgen $WB_VERSION" ]; then
+  note "present"
+else
+  # Not --locked: one of its locked dependency versions is not served (TOOLCHAIN.md).
+  note "compiling from crates.io (4-7 minutes cold)…"
+  cargo install wasm-bindgen-cli --version "$WB_VERSION" --force
+fi
+
+step "setup: Chromium and ChromeDriver (Debian packages)"
+if [ -x "$CHROMIUM" ] && [ -x "$CHROMEDRIVER" ]; then
+  note "present: $("$CHROMIUM" --version 2>/dev/null | head -n1)"
+elif [ "$(id -u)" = 0 ] && command -v apt-get >/dev/null; then
+  note "installing with apt-get (about 1.5 minutes)…"
+  export DEBIAN_FRONTEND=noninteractive
+  apt-get update -qq
+  apt-get install -y -qq --no-install-recommends chromium chromium-driver >/dev/null
+  note "installed: $("$CHROMIUM" --version | head -n1)"
+else
+  die "Chromium is needed for the browser tests: run 'sudo apt-get install chromium chromium-driver' (or set CHROMIUM and CHROMEDRIVER)"
+fi
+
+step "setup: npm packages"
+if [ -f node_modules/.package-lock.json ] && [ node_modules/.package-lock.json -nt package-lock.json ] \
+   && [ -x node_modules/.bin/wasm-opt ]; then
+  note "present"
+else
+  npm ci --no-audit --no-fund
+  touch node_modules/.package-lock.json
+fi
+note "wasm-opt: $(command -v wasm-opt) ($(wasm-opt --version))"
+case "$(command -v wasm-opt)" in
+  "$ROOT"/node_modules/*) ;;
+  *) die "wasm-opt on PATH is not npm's binaryen" ;;
+esac
+step "setup: done"

@@ -1,0 +1,136 @@
+//! The exports of the `fewimu` wasm module, in a real wasm runtime. The same suite runs
+//! under Node and in headless Chromium (scripts/test.sh runs it twice); on a native build
+//! it compiles to nothing.
+#![cfg(target_arch = "wasm32")]
+#![allow(clippy::unwrap_used)]
+
+use wasm_bindgen::{JsCast, JsValue};
+use wasm_bindgen_test::wasm_bindgen_test;
+
+/// Oracle: the moving average summed directly, in f64.
+fn naive_moving_average(x: &[f32], window: usize) -> Vec<f32> {
+    let n = x.len();
+    (0..n)
+        .map(|i| {
+            let h = (window / 2).min(i).min(n - 1 - i);
+            let s: f64 = x[i - h..=i + h].iter().map(|&v| f64::from(v)).sum();
+            (s / (2 * h + 1) as f64) as f32
+        })
+        .collect()
+}
+
+#[wasm_bindgen_test]
+fn moving_average_matches_direct_sum() {
+    let x: Vec<f32> = (0..500).map(|i| ((i * 7919) % 101) as f32 - 50.0).collect();
+    for w in [1, 5, 9, 77] {
+        let got = fewimu::moving_average(&x, w).unwrap();
+        let want = naive_moving_average(&x, w);
+        assert_eq!(got.len(), want.len());
+        for (g, e) in got.iter().zip(&want) {
+            assert!((g - e).abs() < 1e-4, "w={w}: {g} vs {e}");
+        }
+    }
+}
+
+#[wasm_bindgen_test]
+fn resample_keeps_an_in_band_sine() {
+    let f = 2.0f64;
+    let x: Vec<f32> = (0..1000)
+        .map(|i| (std::f64::consts::TAU * f * i as f64 / 100.0).sin() as f32)
+        .collect();
+    let y = fewimu::resample(&x, 100.0, 25.0).unwrap();
+    assert_eq!(y.len(), fewimu::resampled_length(1000, 100.0, 25.0));
+    assert_eq!(y.len(), 250);
+    for (k, v) in y.iter().enumerate().skip(25).take(200) {
+        let want = (std::f64::consts::TAU * f * k as f64 / 25.0).sin();
+        assert!((f64::from(*v) - want).abs() < 2e-3, "k={k}: {v} vs {want}");
+    }
+}
+
+#[wasm_bindgen_test]
+fn wasm_and_native_code_agree_bit_for_bit() {
+    // The same Rust compiled to wasm32 must give what the signal crate gives here.
+    let acc: Vec<f32> = (0..900)
+        .map(|i| ((i as f32) * 0.05).sin() + if i % 3 == 2 { 9.8 } else { 0.0 })
+        .collect();
+    let via_export = fewimu::preprocess_acc(&acc, 100.0, None, None, None).unwrap();
+    let direct =
+        fewimu_signal::preprocess_acc(&acc, fewimu_signal::PreprocessParams::new(100.0)).unwrap();
+    assert_eq!(via_export, direct);
+    assert_eq!(via_export.len(), 75);
+}
+
+#[wasm_bindgen_test]
+fn errors_arrive_as_js_errors_with_a_message() {
+    let err = fewimu::moving_average(&[1.0, 2.0], 4)
+        .map(|_| ())
+        .unwrap_err();
+    let value: JsValue = err.into();
+    let error: js_sys::Error = value.dyn_into().expect("a JS Error object");
+    let message: String = error.message().into();
+    assert_eq!(
+        message,
+        "movingAverage: moving-average window must be an odd number of samples ≥ 1, got 4"
+    );
+
+    let err = fewimu::norm_minus_g(&[1.0, 2.0, 3.0, 4.0], None)
+        .map(|_| ())
+        .unwrap_err();
+    let message: String = js_sys::Error::from(JsValue::from(err)).message().into();
+    assert!(
+        message.contains("4 values do not make whole frames of 3 channels"),
+        "{message}"
+    );
+
+    let err = fewimu::resample(&[1.0, f32::NAN], 100.0, 25.0)
+        .map(|_| ())
+        .unwrap_err();
+    let message: String = js_sys::Error::from(JsValue::from(err)).message().into();
+    assert!(
+        message.contains("frame 1, channel 0 is not finite"),
+        "{message}"
+    );
+}
+
+#[wasm_bindgen_test]
+fn demo_skeleton_is_a_tree_with_constant_bone_lengths() {
+    let s = fewimu::demo_skeleton();
+    let parents = s.parents();
+    let n = s.joint_count();
+    assert_eq!(parents.len(), n);
+    assert_eq!(s.names().len(), n);
+    assert_eq!(parents[0], -1);
+    assert!(parents
+        .iter()
+        .enumerate()
+        .skip(1)
+        .all(|(i, &p)| p >= 0 && (p as usize) < i));
+    let frames = 50;
+    let pos = fewimu::demo_walk(frames, 60.0).unwrap();
+    assert_eq!(pos.len(), frames * n * 3);
+    let len = |f: usize, i: usize| {
+        let p = parents[i] as usize;
+        let d: f32 = (0..3)
+            .map(|c| (pos[(f * n + i) * 3 + c] - pos[(f * n + p) * 3 + c]).powi(2))
+            .sum();
+        d.sqrt()
+    };
+    for i in 1..n {
+        for f in 1..frames {
+            assert!(
+                (len(f, i) - len(0, i)).abs() < 1e-4,
+                "bone {i} changes length at frame {f}"
+            );
+        }
+    }
+    assert!(fewimu::demo_walk(10, 0.0).is_err());
+}
+
+#[wasm_bindgen_test]
+fn schema_sql_is_the_schema_folder() {
+    let sql = fewimu::schema_sql();
+    assert!(sql.starts_with("-- fewimu motion database"));
+    assert!(sql.contains("CREATE TABLE IF NOT EXISTS keywords"));
+    assert!(sql.contains("INSERT OR IGNORE INTO keywords"));
+    assert_eq!(fewimu::version(), env!("CARGO_PKG_VERSION"));
+}

@@ -1,0 +1,68 @@
+// App shell: starts the compute worker, registers the service worker, wires the four
+// sections and the tab navigation. Exposes `window.fewimu` for the console and tests.
+import { WorkerBridge } from './bridge.js';
+import { mountLibrary } from './sections/library.js';
+import { mountViewer } from './sections/viewer.js';
+import { mountSensors } from './sections/sensors.js';
+import { mountAnalysis } from './sections/analysis.js';
+
+const SECTIONS = ['library', 'viewer', 'sensors', 'analysis'];
+const statusEl = document.getElementById('status');
+
+function setStatus(text, kind = 'ok') {
+  statusEl.textContent = text;
+  statusEl.dataset.kind = kind;
+}
+
+function showSection() {
+  const wanted = location.hash.slice(1);
+  const current = SECTIONS.includes(wanted) ? wanted : 'viewer';
+  for (const id of SECTIONS) {
+    document.getElementById(id).hidden = id !== current;
+    const tab = document.querySelector(`[data-section="${id}"]`);
+    tab.setAttribute('aria-selected', String(id === current));
+  }
+  window.dispatchEvent(new CustomEvent('fewimu:section', { detail: current }));
+}
+
+async function registerServiceWorker() {
+  if (!('serviceWorker' in navigator) || !/^https?:$/.test(location.protocol)) return null;
+  if (import.meta.env.DEV) return null; // the dev server serves source files, not a build
+  try {
+    return await navigator.serviceWorker.register('./sw.js', { scope: './' });
+  } catch (err) {
+    console.warn(`fewimu: offline use unavailable (${err.message})`);
+    return null;
+  }
+}
+
+async function start() {
+  const worker = new Worker(new URL('./worker/worker.js', import.meta.url), { type: 'module', name: 'fewimu-compute' });
+  const bridge = new WorkerBridge(worker);
+  const app = { bridge, sections: {} };
+  window.fewimu = app;
+  window.addEventListener('hashchange', showSection);
+  showSection();
+
+  app.serviceWorker = registerServiceWorker();
+  app.ready = (async () => {
+    const info = await bridge.call('init');
+    app.info = info;
+    setStatus(`fewimu ${info.version} · SQLite ${info.sqliteVersion} · ${navigator.onLine ? 'online' : 'offline'}`);
+    app.sections.library = mountLibrary(document.getElementById('library'), bridge, info);
+    app.sections.viewer = await mountViewer(document.getElementById('viewer'), bridge);
+    app.sections.sensors = mountSensors(document.getElementById('sensors'));
+    app.sections.analysis = mountAnalysis(document.getElementById('analysis'));
+    document.body.dataset.ready = 'true';
+    return info;
+  })();
+  app.ready.catch((err) => {
+    setStatus(err.message, 'error');
+    document.body.dataset.ready = 'error';
+    console.error(err);
+  });
+  window.addEventListener('online', () => app.info && setStatus(statusEl.textContent.replace('offline', 'online')));
+  window.addEventListener('offline', () => app.info && setStatus(statusEl.textContent.replace('online', 'offline')));
+}
+
+start();

@@ -1,0 +1,158 @@
+// The compute worker: owns the fewimu wasm module and the sql.js database, so nothing
+// heavy runs on the main thread. Requests arrive as {id, action, payload}; each reply
+// is {id, ok: true, result} or {id, ok: false, error}. Requests run one at a time, in
+// order; one cancelled before it starts is skipped, and long actions check for
+// cancellation between chunks of work.
+import initWasm, * as fewimu from 'fewimu';
+import initSqlJs from 'sql.js';
+import sqlWasmUrl from 'sql.js/dist/sql-wasm-browser.wasm?url';
+import { runSql } from './sql.js';
+
+/** @type {{SQL: any, db: any, wasmInfo: any} | null} */
+let engine = null;
+let enginePromise = null;
+const queue = [];
+const cancelled = new Set();
+const stats = { handled: 0, skippedCancelled: 0, failed: 0 };
+let pumping = false;
+
+async function startEngine() {
+  const [, SQL] = await Promise.all([initWasm(), initSqlJs({ locateFile: () => sqlWasmUrl })]);
+  const db = new SQL.Database();
+  db.exec(fewimu.schemaSql());
+  engine = { SQL, db };
+  return engine;
+}
+
+function ensureEngine() {
+  enginePromise ??= startEngine().catch((err) => {
+    enginePromise = null;
+    throw new Error(`could not start the compute engine: ${err.message}`);
+  });
+  return enginePromise;
+}
+
+function tables(db) {
+  const res = db.exec("SELECT name FROM sqlite_master WHERE type = 'table' ORDER BY name");
+  const names = res.length ? res[0].values.map((r) => r[0]) : [];
+  return names.map((name) => ({ name, rows: db.exec(`SELECT count(*) FROM "${name.replaceAll('"', '""')}"`)[0].values[0][0] }));
+}
+
+/** Each action gets (payload, ctx) and returns {result, transfer?} or a plain result. */
+const actions = {
+  async init() {
+    const { db } = await ensureEngine();
+    const sqliteVersion = db.exec('SELECT sqlite_version()')[0].values[0][0];
+    return { version: fewimu.version(), sqliteVersion, tables: tables(db) };
+  },
+
+  stats() {
+    return { ...stats, queued: queue.length };
+  },
+
+  async tables() {
+    const { db } = await ensureEngine();
+    return tables(db);
+  },
+
+  async sql({ sql, params, maxRows }, ctx) {
+    const { db } = await ensureEngine();
+    return runSql(db, sql, { params, maxRows, isCancelled: ctx.isCancelled });
+  },
+
+  async exportDb() {
+    const { db } = await ensureEngine();
+    const bytes = db.export();
+    return { result: bytes, transfer: [bytes.buffer] };
+  },
+
+  async openDb({ bytes, name }) {
+    const { SQL } = await ensureEngine();
+    let db;
+    try {
+      db = new SQL.Database(new Uint8Array(bytes));
+      db.exec('PRAGMA schema_version'); // fails on anything that is not an SQLite image
+    } catch (err) {
+      db?.close();
+      throw new Error(`${name ?? 'database'}: not an SQLite database (${err.message})`);
+    }
+    engine.db.close();
+    engine.db = db;
+    return tables(db);
+  },
+
+  async demoWalk({ frames = 600, rateHz = 60 } = {}) {
+    await ensureEngine();
+    const skeleton = fewimu.demoSkeleton();
+    try {
+      const positions = fewimu.demoWalk(frames, rateHz);
+      return {
+        result: { names: skeleton.names, parents: skeleton.parents, positions, frames, rateHz },
+        transfer: [positions.buffer],
+      };
+    } finally {
+      skeleton.free();
+    }
+  },
+
+  async preprocessAcc({ acc, rateInHz, rateOutHz, window, gMps2 }) {
+    await ensureEngine();
+    const out = fewimu.preprocessAcc(acc, rateInHz, rateOutHz, window, gMps2);
+    return { result: out, transfer: [out.buffer] };
+  },
+};
+
+function reply(message, transfer = []) {
+  self.postMessage(message, transfer);
+}
+
+function serialiseError(err) {
+  if (err instanceof Error) return { name: err.name, message: err.message, stack: err.stack };
+  return { name: 'Error', message: String(err) };
+}
+
+async function pump() {
+  if (pumping) return;
+  pumping = true;
+  try {
+    while (queue.length) {
+      // Let messages already posted (cancellations among them) arrive first.
+      await new Promise((r) => setTimeout(r, 0));
+      const { id, action, payload } = queue.shift();
+      if (cancelled.delete(id)) {
+        stats.skippedCancelled++;
+        continue;
+      }
+      const ctx = { isCancelled: () => cancelled.has(id) };
+      try {
+        const handler = actions[action];
+        if (!handler) throw new Error(`unknown action '${action}'`);
+        const out = await handler(payload ?? {}, ctx);
+        stats.handled++;
+        if (cancelled.delete(id)) continue;
+        const packed = out && typeof out === 'object' && 'result' in out && Object.keys(out).every((k) => k === 'result' || k === 'transfer');
+        reply({ id, ok: true, result: packed ? out.result : out }, packed ? out.transfer ?? [] : []);
+      } catch (err) {
+        stats.failed++;
+        cancelled.delete(id);
+        reply({ id, ok: false, error: serialiseError(err) });
+      }
+    }
+  } finally {
+    pumping = false;
+  }
+}
+
+self.addEventListener('message', ({ data }) => {
+  const { id, action, payload } = data ?? {};
+  if (typeof id !== 'number' || typeof action !== 'string') {
+    reply({ id, ok: false, error: { name: 'TypeError', message: 'a request needs a numeric id and an action name' } });
+    return;
+  }
+  if (action === 'cancel') {
+    cancelled.add(payload.id);
+    return;
+  }
+  queue.push({ id, action, payload });
+  pump();
+});
