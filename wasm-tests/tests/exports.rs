@@ -48,8 +48,8 @@ fn resample_keeps_an_in_band_sine() {
 }
 
 #[wasm_bindgen_test]
-fn wasm_and_native_code_agree_bit_for_bit() {
-    // The same Rust compiled to wasm32 must give what the signal crate gives here.
+fn the_export_is_the_crate_function() {
+    // The export adds only argument handling: its output is the signal crate's, bit for bit.
     let acc: Vec<f32> = (0..900)
         .map(|i| ((i as f32) * 0.05).sin() + if i % 3 == 2 { 9.8 } else { 0.0 })
         .collect();

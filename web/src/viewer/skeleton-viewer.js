@@ -53,12 +53,14 @@ export class SkeletonViewer {
     this.renderer.setPixelRatio(Math.min(window.devicePixelRatio || 1, 2));
     this.renderer.shadowMap.enabled = true;
     this.renderer.shadowMap.type = THREE.PCFShadowMap;
-    this.renderer.setClearColor(PALETTE.background);
     this.canvas = this.renderer.domElement;
     this.canvas.setAttribute('aria-label', '3D skeleton view');
     container.append(this.canvas);
 
     this.scene = new THREE.Scene();
+    // On the scene, not the renderer: it is re-applied every frame, so it survives a
+    // lost and restored WebGL context.
+    this.scene.background = new THREE.Color(PALETTE.background);
     this.scene.fog = new THREE.Fog(PALETTE.background, 12, 30);
     this.camera = new THREE.PerspectiveCamera(40, 1, 0.05, 100);
     this.controls = new OrbitControls(this.camera, this.canvas);

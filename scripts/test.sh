@@ -1,0 +1,82 @@
+#!/usr/bin/env bash
+# Runs every test of fewimu: native Rust tests and lints, wasm32 checks, the
+# wasm-bindgen-test suites under Node and headless Chromium, the Playwright end-to-end
+# tests of the built site, and the npm package tests. Every stage runs even if an
+# earlier one failed; the script exits non-zero if any failed.
+#   npm test                 everything (calls scripts/setup.sh first)
+#   scripts/test.sh rust     one stage: setup rust wasm-check wasm-node wasm-browser build e2e pkg
+source "$(dirname "${BASH_SOURCE[0]}")/lib.sh"
+cd "$ROOT"
+
+WASM_CRATES=(-p fewimu-signal -p fewimu-kinematics -p fewimu)
+declare -a RESULTS=()
+failed=0
+
+run_stage() { # name, command...
+  local name=$1; shift
+  step "test: $name"
+  local t0=$SECONDS
+  if "$@"; then
+    RESULTS+=("ok     $name ($((SECONDS - t0)) s)")
+  else
+    RESULTS+=("FAILED $name ($((SECONDS - t0)) s)")
+    failed=$((failed + 1))
+  fi
+}
+
+stage_rust() {
+  cargo test --workspace --all-targets --quiet && cargo test --workspace --doc --quiet \
+    && cargo clippy --workspace --all-targets --quiet -- -D warnings \
+    && cargo fmt --all --check
+}
+
+stage_wasm_check() {
+  cargo check --target wasm32-unknown-unknown "${WASM_CRATES[@]}" --quiet \
+    && cargo clippy --target wasm32-unknown-unknown "${WASM_CRATES[@]}" --quiet -- -D warnings
+}
+
+stage_wasm_node() {
+  (cd wasm-tests && CARGO_TARGET_WASM32_UNKNOWN_UNKNOWN_RUNNER=wasm-bindgen-test-runner \
+    cargo test --target wasm32-unknown-unknown --test exports)
+}
+
+stage_wasm_browser() {
+  (cd wasm-tests && WASM_BINDGEN_USE_BROWSER=1 CHROMEDRIVER="$CHROMEDRIVER" \
+    CARGO_TARGET_WASM32_UNKNOWN_UNKNOWN_RUNNER=wasm-bindgen-test-runner \
+    cargo test --target wasm32-unknown-unknown --tests)
+}
+
+stage_build() {
+  bash scripts/build.sh
+}
+
+stage_e2e() {
+  node --test --test-concurrency=1 wasm-tests/e2e/*.test.mjs
+}
+
+stage_pkg() {
+  node --test --test-concurrency=1 wasm-tests/pkg/*.test.mjs
+}
+
+stages=("$@")
+[ ${#stages[@]} -gt 0 ] || stages=(setup rust wasm-check wasm-node wasm-browser build e2e pkg)
+for s in "${stages[@]}"; do
+  case "$s" in
+    setup) bash scripts/setup.sh || die "setup failed: nothing can be tested" ;;
+    rust) run_stage "cargo test + clippy + fmt (native)" stage_rust ;;
+    wasm-check) run_stage "cargo check + clippy --target wasm32-unknown-unknown" stage_wasm_check ;;
+    wasm-node) run_stage "wasm-bindgen-test in Node" stage_wasm_node ;;
+    wasm-browser) run_stage "wasm-bindgen-test in headless Chromium" stage_wasm_browser ;;
+    build) run_stage "build npm package + static site" stage_build ;;
+    e2e) run_stage "Playwright end-to-end (headless Chromium)" stage_e2e ;;
+    pkg) run_stage "npm package in Node, a browser and a bundler" stage_pkg ;;
+    *) die "unknown stage '$s'" ;;
+  esac
+done
+
+step "test: summary"
+printf '  %s\n' "${RESULTS[@]}"
+[ -d wasm-tests/artifacts ] && note "screenshots: wasm-tests/artifacts/"
+passed=$(( ${#RESULTS[@]} - failed ))
+echo "stages: $passed passed, $failed failed"
+exit $(( failed > 0 ))

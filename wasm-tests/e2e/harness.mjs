@@ -1,0 +1,48 @@
+// Shared set-up of the end-to-end tests: serve a folder on 127.0.0.1, open Chromium,
+// record console errors and every request, save screenshots as test artifacts.
+import { existsSync, mkdirSync } from 'node:fs';
+import { fileURLToPath } from 'node:url';
+import { join } from 'node:path';
+import { serve } from '../../scripts/serve.mjs';
+import { launch } from './browser.mjs';
+
+export const ROOT = fileURLToPath(new URL('../../', import.meta.url));
+export const ARTIFACTS = join(ROOT, 'wasm-tests/artifacts');
+mkdirSync(ARTIFACTS, { recursive: true });
+
+export async function openSite({ dir = join(ROOT, 'web/dist'), base = '/', viewport = { width: 1200, height: 750 } } = {}) {
+  if (!existsSync(join(dir, 'index.html'))) throw new Error(`${dir} has no index.html: run 'npm run build' first`);
+  const server = await serve({ dir, port: 0, base });
+  const browser = await launch();
+  const context = await browser.newContext({ viewport, deviceScaleFactor: 1 });
+  const page = await context.newPage();
+  const errors = [];
+  const requests = [];
+  page.on('console', (m) => m.type() === 'error' && errors.push(`console: ${m.text()}`));
+  page.on('pageerror', (e) => errors.push(`pageerror: ${e.message}`));
+  context.on('request', (r) => requests.push(r.url()));
+  return {
+    server,
+    browser,
+    context,
+    page,
+    errors,
+    requests,
+    url: server.url,
+    async screenshot(name) {
+      const path = join(ARTIFACTS, `${name}.png`);
+      await page.screenshot({ path });
+      return path;
+    },
+    async close() {
+      await browser.close();
+      await new Promise((r) => server.close(r));
+    },
+  };
+}
+
+/** Waits until the app shell says it is ready (or failed). */
+export async function appReady(page) {
+  await page.waitForFunction(() => document.body.dataset.ready, null, { timeout: 60_000 });
+  return page.evaluate(() => document.body.dataset.ready);
+}
