@@ -10,8 +10,8 @@ export const ROOT = fileURLToPath(new URL('../../', import.meta.url));
 export const ARTIFACTS = join(ROOT, 'wasm-tests/artifacts');
 mkdirSync(ARTIFACTS, { recursive: true });
 
-export async function openSite({ dir = join(ROOT, 'web/dist'), base = '/', viewport = { width: 1200, height: 750 } } = {}) {
-  if (!existsSync(join(dir, 'index.html'))) throw new Error(`${dir} has no index.html: run 'npm run build' first`);
+export async function openSite({ dir = join(ROOT, 'web/dist'), base = '/', viewport = { width: 1200, height: 750 }, requireIndex = true } = {}) {
+  if (requireIndex && !existsSync(join(dir, 'index.html'))) throw new Error(`${dir} has no index.html: run 'npm run build' first`);
   const server = await serve({ dir, port: 0, base });
   const browser = await launch();
   const context = await browser.newContext({ viewport, deviceScaleFactor: 1 });

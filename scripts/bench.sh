@@ -1,0 +1,13 @@
+#!/usr/bin/env bash
+# `npm run bench`: criterion benchmarks of the Rust crates, then the wasm build in Node and
+# headless Chromium. Every figure is printed beside a baseline measured in the same run.
+# Pass criterion options after --, e.g. `npm run bench -- --quick`.
+source "$(dirname "${BASH_SOURCE[0]}")/lib.sh"
+cd "$ROOT"
+bash scripts/setup.sh >/dev/null
+step "bench: native (cargo bench)"
+cargo bench --workspace --quiet -- "$@" 2>&1 | grep -vE '^Benchmarking|outliers|^ +[0-9]+ \(|^running 0 tests|^test result|^$' || true
+node scripts/bench-report.mjs target
+step "bench: wasm (release build of pkg/)"
+bash scripts/build-pkg.sh >/dev/null
+node wasm-tests/bench/run.mjs

@@ -1,0 +1,52 @@
+// The same Rust, two targets: the native `fewimu` CLI and the wasm module in the page must
+// give the same pre-processed signal for a real recording (Voisard et al. 2023, Xsens MTw
+// Awinda on the lower back, 100 Hz).
+import { test } from 'node:test';
+import assert from 'node:assert/strict';
+import { execFileSync } from 'node:child_process';
+import { existsSync, readFileSync } from 'node:fs';
+import { join, resolve } from 'node:path';
+import { openSite, appReady, ROOT } from './harness.mjs';
+
+const DATA = resolve(process.env.FEWIMU_DATA ?? join(ROOT, '../shared/data'));
+const FILE = join(DATA, 'voisard2023_ipol_gait_imu/GaitData/1-1_lb.txt');
+
+test('native CLI and wasm in Chromium agree on a real lower-back recording', async (t) => {
+  if (!existsSync(FILE)) {
+    if (process.env.CI) assert.fail(`CI: the shared data is missing (${FILE})`);
+    t.skip(`no shared data at ${DATA} (set FEWIMU_DATA)`);
+    return;
+  }
+  const native = JSON.parse(
+    execFileSync('cargo', ['run', '--quiet', '-p', 'fewimu-cli', '--', 'preprocess', FILE, '--rate-in-hz', '100', '--format', 'json'], { cwd: ROOT, encoding: 'utf8', maxBuffer: 64 << 20 }),
+  );
+  // An independent reader of the same table, in JavaScript.
+  const lines = readFileSync(FILE, 'utf8').split(/\r?\n/);
+  const header = lines.findIndex((l) => l.startsWith('PacketCounter'));
+  const cols = lines[header].split('\t');
+  const idx = ['Acc_X', 'Acc_Y', 'Acc_Z'].map((c) => cols.indexOf(c));
+  const rows = lines.slice(header + 1).filter((l) => l.trim());
+  const acc = new Float32Array(rows.length * 3);
+  rows.forEach((l, i) => {
+    const f = l.split('\t');
+    idx.forEach((c, k) => (acc[3 * i + k] = Number(f[c])));
+  });
+  assert.equal(rows.length, native.frames_in);
+
+  const site = await openSite();
+  try {
+    await site.page.goto(site.url);
+    assert.equal(await appReady(site.page), 'true');
+    const wasm = await site.page.evaluate(
+      (data) => window.fewimu.bridge.call('preprocessAcc', { acc: new Float32Array(data), rateInHz: 100 }).then((r) => Array.from(r)),
+      Array.from(acc),
+    );
+    assert.equal(wasm.length, native.frames_out);
+    let worst = 0;
+    for (let k = 0; k < wasm.length; k++) worst = Math.max(worst, Math.abs(wasm[k] - native.dyn_acc_mps2[k]));
+    // The CLI prints 6 decimals; anything beyond rounding would be a real difference.
+    assert.ok(worst <= 5.1e-7, `largest difference ${worst} m/s²`);
+  } finally {
+    await site.close();
+  }
+});
