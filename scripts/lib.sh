@@ -4,7 +4,7 @@ ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 export ROOT
 # npm's binaryen (wasm-opt) must come before any system wasm-opt: Debian's binaryen 108
 # writes modules that fail to load with wasm-bindgen 0.2.130 (TOOLCHAIN.md).
-export PATH="$ROOT/node_modules/.bin:$HOME/.cargo/bin:$PATH"
+export PATH="$ROOT/node_modules/.bin:${CARGO_HOME:-$HOME/.cargo}/bin:$PATH"
 export CHROMIUM="${CHROMIUM:-/usr/bin/chromium}"
 export CHROMEDRIVER="${CHROMEDRIVER:-/usr/bin/chromedriver}"
 export FEWIMU_DATA="${FEWIMU_DATA:-$ROOT/../shared/data}"
