@@ -25,7 +25,8 @@ const TYPES = {
   '.ts': 'text/plain; charset=utf-8',
 };
 
-export function serve({ dir, port = 8080, host = '127.0.0.1', base = '/', quiet = true } = {}) {
+export function serve({ dir, port = 8080, host = '127.0.0.1', base = '/', quiet = true, types = {} } = {}) {
+  const mime = { ...TYPES, ...types };
   const root = resolve(dir);
   const prefix = base.endsWith('/') ? base : `${base}/`;
   const server = createServer(async (req, res) => {
@@ -45,7 +46,7 @@ export function serve({ dir, port = 8080, host = '127.0.0.1', base = '/', quiet 
       if ((await stat(file)).isDirectory()) file = join(file, 'index.html');
       const body = await readFile(file);
       res.writeHead(200, {
-        'content-type': TYPES[extname(file)] ?? 'application/octet-stream',
+        'content-type': mime[extname(file)] ?? 'application/octet-stream',
         'cache-control': file.endsWith('sw.js') || file.endsWith('.html') ? 'no-cache' : 'max-age=3600',
         'x-content-type-options': 'nosniff',
       });

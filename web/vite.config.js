@@ -52,10 +52,11 @@ export default defineConfig({
   base: './',
   publicDir,
   resolve: {
-    alias: {
+    alias: [
       // The npm package built from crates/wasm by scripts/build-pkg.sh.
-      fewimu: fileURLToPath(new URL('../pkg/fewimu.js', import.meta.url)),
-    },
+      { find: /^fewimu$/, replacement: fileURLToPath(new URL('../pkg/fewimu.js', import.meta.url)) },
+      { find: /^fewimu\/(.*)$/, replacement: `${fileURLToPath(new URL('../pkg/', import.meta.url))}$1` },
+    ],
   },
   worker: { format: 'es' },
   build: {

@@ -10,9 +10,9 @@ export const ROOT = fileURLToPath(new URL('../../', import.meta.url));
 export const ARTIFACTS = join(ROOT, 'wasm-tests/artifacts');
 mkdirSync(ARTIFACTS, { recursive: true });
 
-export async function openSite({ dir = join(ROOT, 'web/dist'), base = '/', viewport = { width: 1200, height: 750 }, requireIndex = true } = {}) {
+export async function openSite({ dir = join(ROOT, 'web/dist'), base = '/', viewport = { width: 1200, height: 750 }, requireIndex = true, types } = {}) {
   if (requireIndex && !existsSync(join(dir, 'index.html'))) throw new Error(`${dir} has no index.html: run 'npm run build' first`);
-  const server = await serve({ dir, port: 0, base });
+  const server = await serve({ dir, port: 0, base, types });
   const browser = await launch();
   const context = await browser.newContext({ viewport, deviceScaleFactor: 1 });
   const page = await context.newPage();

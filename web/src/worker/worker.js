@@ -4,9 +4,11 @@
 // order; one cancelled before it starts is skipped, and long actions check for
 // cancellation between chunks of work.
 import initWasm, * as fewimu from 'fewimu';
+import fewimuWasmUrl from 'fewimu/fewimu_bg.wasm?url';
 import initSqlJs from 'sql.js';
 import sqlWasmUrl from 'sql.js/dist/sql-wasm-browser.wasm?url';
 import { runSql } from './sql.js';
+import { compileWasm } from './wasm-loader.js';
 
 /** @type {{SQL: any, db: any, wasmInfo: any} | null} */
 let engine = null;
@@ -17,7 +19,17 @@ const stats = { handled: 0, skippedCancelled: 0, failed: 0 };
 let pumping = false;
 
 async function startEngine() {
-  const [, SQL] = await Promise.all([initWasm(), initSqlJs({ locateFile: () => sqlWasmUrl })]);
+  const [fewimuModule, sqlModule] = await Promise.all([compileWasm(fewimuWasmUrl), compileWasm(sqlWasmUrl)]);
+  const [, SQL] = await Promise.all([
+    initWasm({ module_or_path: fewimuModule }),
+    initSqlJs({
+      // Emscripten's hook: instantiate the module compiled above.
+      instantiateWasm(imports, done) {
+        WebAssembly.instantiate(sqlModule, imports).then((instance) => done(instance, sqlModule));
+        return {};
+      },
+    }),
+  ]);
   const db = new SQL.Database();
   db.exec(fewimu.schemaSql());
   engine = { SQL, db };
