@@ -42,10 +42,10 @@ test('native CLI and wasm in Chromium agree on a real lower-back recording', asy
       Array.from(acc),
     );
     assert.equal(wasm.length, native.frames_out);
-    let worst = 0;
-    for (let k = 0; k < wasm.length; k++) worst = Math.max(worst, Math.abs(wasm[k] - native.dyn_acc_mps2[k]));
-    // The CLI prints 6 decimals; anything beyond rounding would be a real difference.
-    assert.ok(worst <= 5.1e-7, `largest difference ${worst} m/s²`);
+    // The CLI writes each f32 exactly (shortest round-trip form), so the two builds of
+    // the same Rust must agree bit for bit.
+    const differing = wasm.findIndex((v, k) => v !== native.dyn_acc_mps2[k]);
+    assert.equal(differing, -1, `sample ${differing}: wasm ${wasm[differing]} vs native ${native.dyn_acc_mps2[differing]}`);
   } finally {
     await site.close();
   }

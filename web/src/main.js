@@ -44,11 +44,12 @@ async function start() {
   window.addEventListener('hashchange', showSection);
   showSection();
 
+  const showInfo = () => app.info && setStatus(`fewimu ${app.info.version} · SQLite ${app.info.sqliteVersion} · ${navigator.onLine ? 'online' : 'offline'}`);
   app.serviceWorker = registerServiceWorker();
   app.ready = (async () => {
     const info = await bridge.call('init');
     app.info = info;
-    setStatus(`fewimu ${info.version} · SQLite ${info.sqliteVersion} · ${navigator.onLine ? 'online' : 'offline'}`);
+    showInfo();
     app.sections.library = mountLibrary(document.getElementById('library'), bridge, info);
     app.sections.viewer = await mountViewer(document.getElementById('viewer'), bridge);
     app.sections.sensors = mountSensors(document.getElementById('sensors'));
@@ -61,8 +62,8 @@ async function start() {
     document.body.dataset.ready = 'error';
     console.error(err);
   });
-  window.addEventListener('online', () => app.info && setStatus(statusEl.textContent.replace('offline', 'online')));
-  window.addEventListener('offline', () => app.info && setStatus(statusEl.textContent.replace('online', 'offline')));
+  window.addEventListener('online', showInfo);
+  window.addEventListener('offline', showInfo);
 }
 
 start();

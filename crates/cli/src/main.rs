@@ -120,15 +120,19 @@ fn run(cli: Cli) -> Result<(), table::Error> {
                     let mean = dyn_acc.iter().map(|&v| f64::from(v)).sum::<f64>() / n;
                     let rms =
                         (dyn_acc.iter().map(|&v| f64::from(v).powi(2)).sum::<f64>() / n).sqrt();
-                    let samples: Vec<String> = dyn_acc.iter().map(|v| format!("{v:.6}")).collect();
-                    writeln!(
-                        out,
-                        "{{\"file\":{:?},\"frames_in\":{},\"rate_in_hz\":{rate_in_hz},\"rate_out_hz\":{rate_out_hz},\"window\":{window},\"frames_out\":{},\"mean_mps2\":{mean:.6},\"rms_mps2\":{rms:.6},\"dyn_acc_mps2\":[{}]}}",
-                        file.display().to_string(),
-                        table.values.len() / 3,
-                        dyn_acc.len(),
-                        samples.join(",")
-                    )?;
+                    let summary = serde_json::json!({
+                        "file": file.display().to_string(),
+                        "frames_in": table.values.len() / 3,
+                        "rate_in_hz": rate_in_hz,
+                        "rate_out_hz": rate_out_hz,
+                        "window": window,
+                        "frames_out": dyn_acc.len(),
+                        "mean_mps2": mean,
+                        "rms_mps2": rms,
+                        "dyn_acc_mps2": dyn_acc,
+                    });
+                    serde_json::to_writer(&mut out, &summary).map_err(std::io::Error::from)?;
+                    writeln!(out)?;
                 }
             }
         }

@@ -132,11 +132,11 @@ fn preprocess_real_lower_back_recording() {
         "{}",
         String::from_utf8_lossy(&out.stderr)
     );
-    let json = String::from_utf8(out.stdout).unwrap();
-    let field = |name: &str| -> f64 {
-        let start = json.find(&format!("\"{name}\":")).unwrap() + name.len() + 3;
-        let end = json[start..].find([',', '}']).unwrap() + start;
-        json[start..end].parse().unwrap()
+    let json: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let field = |name: &str| {
+        json[name]
+            .as_f64()
+            .unwrap_or_else(|| panic!("no number '{name}' in the output"))
     };
     let frames_in = field("frames_in");
     let frames_out = field("frames_out");
@@ -149,4 +149,8 @@ fn preprocess_real_lower_back_recording() {
     );
     let rms = field("rms_mps2");
     assert!((0.3..5.0).contains(&rms), "rms {rms}");
+    assert_eq!(
+        json["dyn_acc_mps2"].as_array().unwrap().len() as f64,
+        frames_out
+    );
 }

@@ -257,15 +257,16 @@ export class SkeletonViewer {
     const bgHex = PALETTE.background;
     const [br, bgG, bb] = [(bgHex >> 16) & 255, (bgHex >> 8) & 255, bgHex & 255];
     const bone = this.motion?.boneMesh.material.color.getRGB(new THREE.Color(), THREE.SRGBColorSpace) ?? new THREE.Color(PALETTE.groundTruth);
+    // Lit bones keep the hue of their colour: its dominant channel stays ahead of the
+    // other two by a margin.
+    const boneRgb = [bone.r, bone.g, bone.b];
+    const main = boneRgb.indexOf(Math.max(...boneRgb));
+    const [o1, o2] = [0, 1, 2].filter((c) => c !== main);
     let nonBackground = 0;
     let boneLike = 0;
     for (let i = 0; i < px.length; i += 4) {
-      const r = px[i], g = px[i + 1], b = px[i + 2];
-      if (Math.abs(r - br) + Math.abs(g - bgG) + Math.abs(b - bb) > 24) nonBackground++;
-      // Lit bones keep the hue of their colour: the dominant channel stays dominant.
-      const [cr, cg, cb] = [bone.r, bone.g, bone.b];
-      const dominant = cr >= cg && cr >= cb ? r > g + 40 && r > b + 40 : cb >= cr && cb >= cg ? b > r + 40 && b > g + 20 : g > r + 40 && g > b + 20;
-      if (dominant) boneLike++;
+      if (Math.abs(px[i] - br) + Math.abs(px[i + 1] - bgG) + Math.abs(px[i + 2] - bb) > 24) nonBackground++;
+      if (px[i + main] > px[i + o1] + 40 && px[i + main] > px[i + o2] + 40) boneLike++;
     }
     return { width: w, height: h, nonBackground, boneLike };
   }

@@ -50,7 +50,15 @@ function tables(db) {
   return names.map((name) => ({ name, rows: db.exec(`SELECT count(*) FROM "${name.replaceAll('"', '""')}"`)[0].values[0][0] }));
 }
 
-/** Each action gets (payload, ctx) and returns {result, transfer?} or a plain result. */
+/** A result whose buffers move to the main thread instead of being copied. */
+class Transfer {
+  constructor(result, buffers) {
+    this.result = result;
+    this.buffers = buffers;
+  }
+}
+
+/** Each action gets (payload, ctx) and returns its result, or a Transfer. */
 const actions = {
   async init() {
     const { db } = await ensureEngine();
@@ -75,7 +83,7 @@ const actions = {
   async exportDb() {
     const { db } = await ensureEngine();
     const bytes = db.export();
-    return { result: bytes, transfer: [bytes.buffer] };
+    return new Transfer(bytes, [bytes.buffer]);
   },
 
   async openDb({ bytes, name }) {
@@ -98,10 +106,7 @@ const actions = {
     const skeleton = fewimu.demoSkeleton();
     try {
       const positions = fewimu.demoWalk(frames, rateHz);
-      return {
-        result: { names: skeleton.names, parents: skeleton.parents, positions, frames, rateHz },
-        transfer: [positions.buffer],
-      };
+      return new Transfer({ names: skeleton.names, parents: skeleton.parents, positions, frames, rateHz }, [positions.buffer]);
     } finally {
       skeleton.free();
     }
@@ -110,7 +115,7 @@ const actions = {
   async preprocessAcc({ acc, rateInHz, rateOutHz, window, gMps2 }) {
     await ensureEngine();
     const out = fewimu.preprocessAcc(acc, rateInHz, rateOutHz, window, gMps2);
-    return { result: out, transfer: [out.buffer] };
+    return new Transfer(out, [out.buffer]);
   },
 };
 
@@ -142,8 +147,8 @@ async function pump() {
         const out = await handler(payload ?? {}, ctx);
         stats.handled++;
         if (cancelled.delete(id)) continue;
-        const packed = out && typeof out === 'object' && 'result' in out && Object.keys(out).every((k) => k === 'result' || k === 'transfer');
-        reply({ id, ok: true, result: packed ? out.result : out }, packed ? out.transfer ?? [] : []);
+        if (out instanceof Transfer) reply({ id, ok: true, result: out.result }, out.buffers);
+        else reply({ id, ok: true, result: out });
       } catch (err) {
         stats.failed++;
         cancelled.delete(id);
