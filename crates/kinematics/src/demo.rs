@@ -41,11 +41,7 @@ pub const SPEED_MPS: f64 = 1.2;
 pub fn skeleton() -> Skeleton {
     let joints = JOINTS
         .iter()
-        .map(|&(name, parent, o)| Joint {
-            name: name.to_owned(),
-            parent,
-            offset_in_parent_m: Vector3::from(o),
-        })
+        .map(|&(name, parent, o)| Joint::new(name, parent, Vector3::from(o)))
         .collect();
     Skeleton::new(joints).expect("the demo skeleton is a valid tree")
 }

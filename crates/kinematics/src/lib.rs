@@ -13,6 +13,8 @@
 use nalgebra::{UnitQuaternion, Vector3};
 
 pub mod demo;
+mod motion;
+pub use motion::{euler_angles, euler_product, Axis, Channel, Motion};
 
 /// Everything that can go wrong in this crate.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -28,7 +30,7 @@ pub enum Error {
         parent: i32,
     },
     /// The skeleton has no joints, or its first joint is not a root.
-    #[error("a skeleton needs at least one joint and joint 0 must be a root")]
+    #[error("a skeleton needs at least one joint, and joint 0 must be a root")]
     NoRoot,
     /// A pose does not fit the skeleton.
     #[error("pose has {got} {what}, the skeleton needs {expected}")]
@@ -43,6 +45,9 @@ pub enum Error {
     /// Two joints share a name.
     #[error("joint name '{0}' is used twice")]
     DuplicateName(String),
+    /// A frame rate that is not a finite positive number.
+    #[error("frame rate must be a finite rate > 0 Hz, got {0}")]
+    BadRate(f64),
 }
 
 /// `Result` with this crate's [`Error`].
@@ -56,11 +61,32 @@ pub struct Joint {
     pub name: String,
     /// Index of the parent joint, which comes earlier in the skeleton.
     pub parent: Option<usize>,
-    /// Offset from the parent joint in the parent's frame, metres.
+    /// Offset from the parent joint in the parent's frame, metres (for a root: its rest
+    /// position in the world).
     pub offset_in_parent_m: Vector3<f64>,
+    /// The degrees of freedom the source file animates, in the file's order (BVH channel
+    /// order, ASF `dof` order); empty for a fixed joint or an end site. Writers use it.
+    pub channels: Vec<Channel>,
 }
 
-/// A joint tree in topological order.
+impl Joint {
+    /// A joint with no animated channels.
+    pub fn new(
+        name: impl Into<String>,
+        parent: Option<usize>,
+        offset_in_parent_m: Vector3<f64>,
+    ) -> Self {
+        Self {
+            name: name.into(),
+            parent,
+            offset_in_parent_m,
+            channels: Vec::new(),
+        }
+    }
+}
+
+/// A joint tree (or several, for files with more than one root) in topological order:
+/// every joint after its parent.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Skeleton {
     joints: Vec<Joint>,
@@ -193,26 +219,10 @@ mod tests {
 
     fn chain() -> Skeleton {
         Skeleton::new(vec![
-            Joint {
-                name: "root".into(),
-                parent: None,
-                offset_in_parent_m: Vector3::zeros(),
-            },
-            Joint {
-                name: "a".into(),
-                parent: Some(0),
-                offset_in_parent_m: Vector3::new(1.0, 0.0, 0.0),
-            },
-            Joint {
-                name: "b".into(),
-                parent: Some(1),
-                offset_in_parent_m: Vector3::new(1.0, 0.0, 0.0),
-            },
-            Joint {
-                name: "c".into(),
-                parent: Some(0),
-                offset_in_parent_m: Vector3::new(0.0, 2.0, 0.0),
-            },
+            Joint::new("root", None, Vector3::zeros()),
+            Joint::new("a", Some(0), Vector3::new(1.0, 0.0, 0.0)),
+            Joint::new("b", Some(1), Vector3::new(1.0, 0.0, 0.0)),
+            Joint::new("c", Some(0), Vector3::new(0.0, 2.0, 0.0)),
         ])
         .unwrap()
     }
@@ -263,11 +273,7 @@ mod tests {
 
     #[test]
     fn rejects_malformed_trees_and_poses() {
-        let j = |name: &str, parent| Joint {
-            name: name.into(),
-            parent,
-            offset_in_parent_m: Vector3::zeros(),
-        };
+        let j = |name: &str, parent| Joint::new(name, parent, Vector3::zeros());
         assert_eq!(Skeleton::new(vec![]), Err(Error::NoRoot));
         assert_eq!(Skeleton::new(vec![j("a", Some(0))]), Err(Error::NoRoot));
         assert_eq!(

@@ -1,0 +1,1 @@
+//! BVH reader and writer (being written).

@@ -1,0 +1,1 @@
+//! C3D reader and writer (being written).

@@ -1,0 +1,1 @@
+//! IMU text exports (being written).

@@ -1,0 +1,1 @@
+//! TRC marker files and OpenSim .mot/.sto tables (being written).
