@@ -13,8 +13,14 @@
 use nalgebra::{UnitQuaternion, Vector3};
 
 pub mod demo;
+mod edit;
+mod foot_contacts;
 mod motion;
+mod virtual_imu;
+pub use edit::{left_right_partners, mirror, resample};
+pub use foot_contacts::{foot_contacts, ContactParams, Contacts, Foot};
 pub use motion::{euler_angles, euler_product, Axis, Channel, Motion};
+pub use virtual_imu::{simulate, Gravity, ImuReadings, VirtualSensor};
 
 /// Everything that can go wrong in this crate.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -45,6 +51,17 @@ pub enum Error {
     /// Two joints share a name.
     #[error("joint name '{0}' is used twice")]
     DuplicateName(String),
+    /// Resampling parameters were rejected.
+    #[error("resampling: {0}")]
+    Signal(#[from] fewimu_signal::Error),
+    /// Mirroring needs a left/right symmetric tree.
+    #[error("cannot mirror: joint '{joint}' and its partner '{partner}' do not hang from mirrored parents")]
+    Asymmetric {
+        /// The joint.
+        joint: String,
+        /// Its left/right partner.
+        partner: String,
+    },
     /// A frame rate that is not a finite positive number.
     #[error("frame rate must be a finite rate > 0 Hz, got {0}")]
     BadRate(f64),
