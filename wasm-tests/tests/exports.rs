@@ -134,3 +134,94 @@ fn schema_sql_is_the_schema_folder() {
     assert!(sql.contains("INSERT OR IGNORE INTO keywords"));
     assert_eq!(fewimu::version(), env!("CARGO_PKG_VERSION"));
 }
+
+/// A two-joint arm: shoulder at (0, 1.5, 0), elbow 0.3 m along −y; `frames` frames
+/// with the shoulder turned by `angle(f)` about z.
+fn arm(frames: usize, rate_hz: f64, angle: impl Fn(usize) -> f64) -> fewimu::JsMotion {
+    let mut t = Vec::new();
+    let mut r = Vec::new();
+    for f in 0..frames {
+        t.extend([0.0, 1.5, 0.0, 0.0, -0.3, 0.0]);
+        let h = angle(f) / 2.0;
+        r.extend([0.0, 0.0, h.sin() as f32, h.cos() as f32, 0.0, 0.0, 0.0, 1.0]);
+    }
+    fewimu::JsMotion::new(
+        vec!["l_shoulder".into(), "l_elbow".into()],
+        &[-1, 0],
+        &[0.0, 1.5, 0.0, 0.0, -0.3, 0.0],
+        rate_hz,
+        t,
+        r,
+    )
+    .unwrap()
+}
+
+#[wasm_bindgen_test]
+fn motion_forward_kinematics_and_virtual_imu() {
+    let m = arm(10, 100.0, |_| std::f64::consts::FRAC_PI_2);
+    assert_eq!((m.frames(), m.joint_count()), (10, 2));
+    let fk = m.forward_kinematics();
+    assert_eq!(fk.len(), 10 * 2 * 7);
+    // Turned 90° about z, the elbow hangs along +x.
+    let elbow = &fk[7..10];
+    assert!(
+        (elbow[0] - 0.3).abs() < 1e-6 && (elbow[1] - 1.5).abs() < 1e-6 && elbow[2].abs() < 1e-6,
+        "{elbow:?}"
+    );
+    // At rest the accelerometer reads g up. In the elbow's frame, turned +90° about z,
+    // world up (0, g, 0) is (g, 0, 0).
+    let imu = m.virtual_imu(&[1], None, None).unwrap();
+    assert_eq!(imu.len(), 10 * 6);
+    assert!(
+        (imu[0] - 9.80665).abs() < 1e-3 && imu[1].abs() < 1e-3 && imu[2].abs() < 1e-3,
+        "{:?}",
+        &imu[..6]
+    );
+    assert!(imu[3..6].iter().all(|w| w.abs() < 1e-5));
+}
+
+#[wasm_bindgen_test]
+fn motion_mirror_resample_and_errors() {
+    let m = arm(120, 120.0, |f| 0.5 * (f as f64 * 0.05).sin());
+    let r = m.resample(25.0).unwrap();
+    assert_eq!(r.frames(), 25);
+    assert_eq!(r.rate_hz(), 25.0);
+    let mm = m.mirror(None).unwrap();
+    let (a, b) = (m.joint_positions(), mm.joint_positions());
+    // No partner names here ("l_shoulder" has no "r_shoulder"): pure reflection in x.
+    for (p, q) in a.chunks_exact(3).zip(b.chunks_exact(3)) {
+        assert!(
+            (p[0] + q[0]).abs() < 1e-6 && (p[1] - q[1]).abs() < 1e-6 && (p[2] - q[2]).abs() < 1e-6
+        );
+    }
+    let msg = |e: wasm_bindgen::JsError| -> String {
+        js_sys::Error::from(JsValue::from(e)).message().into()
+    };
+    assert_eq!(
+        msg(m.mirror(Some("w".into())).map(|_| ()).unwrap_err()),
+        "Motion.mirror: axis must be 'x', 'y' or 'z', got 'w'"
+    );
+    let bad = fewimu::JsMotion::new(
+        vec!["a".into()],
+        &[-1],
+        &[0.0, 0.0, 0.0],
+        60.0,
+        vec![0.0; 4],
+        vec![],
+    )
+    .map(|_| ())
+    .unwrap_err();
+    assert!(msg(bad).starts_with("new Motion: pose has 4 translation values"));
+    let bad = fewimu::JsMotion::new(
+        vec!["a".into(), "b".into()],
+        &[-1, 1],
+        &[0.0; 6],
+        60.0,
+        vec![],
+        vec![],
+    )
+    .map(|_| ())
+    .unwrap_err();
+    assert!(msg(bad).contains("has parent 1, which is not an earlier joint"));
+    assert!(m.virtual_imu(&[7], None, None).is_err());
+}

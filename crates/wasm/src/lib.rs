@@ -9,7 +9,9 @@
 
 use wasm_bindgen::prelude::*;
 
+mod motion;
 mod skeleton;
+pub use motion::JsMotion;
 pub use skeleton::{demo_skeleton, demo_walk, JsSkeleton};
 
 /// The SQL that creates the motion database, every file of `schema/` in order.
