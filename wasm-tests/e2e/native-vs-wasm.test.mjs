@@ -1,6 +1,6 @@
 // The same Rust, two targets: the native `fewimu` CLI and the wasm module in the page must
-// give the same pre-processed signal for a real recording (Voisard et al. 2023, Xsens MTw
-// Awinda on the lower back, 100 Hz).
+// give the same pre-processed signal for a real recording (the OpenSense example: Xsens
+// MT Manager export of the back sensor, 100 Hz, no packet gaps).
 import { test } from 'node:test';
 import assert from 'node:assert/strict';
 import { execFileSync } from 'node:child_process';
@@ -9,20 +9,21 @@ import { join, resolve } from 'node:path';
 import { openSite, appReady, ROOT } from './harness.mjs';
 
 const DATA = resolve(process.env.FEWIMU_DATA ?? join(ROOT, '../shared/data'));
-const FILE = join(DATA, 'voisard2023_ipol_gait_imu/GaitData/1-1_lb.txt');
+const FILE = join(DATA, 'xsens_mt_opensense_example/MT_012005D6_009-001_00B42268.txt');
 
-test('native CLI and wasm in Chromium agree on a real lower-back recording', async (t) => {
+test('native CLI and wasm in Chromium agree on a real trunk-sensor recording', async (t) => {
   if (!existsSync(FILE)) {
     if (process.env.CI) assert.fail(`CI: the shared data is missing (${FILE})`);
     t.skip(`no shared data at ${DATA} (set FEWIMU_DATA)`);
     return;
   }
   const native = JSON.parse(
-    execFileSync('cargo', ['run', '--quiet', '-p', 'fewimu-cli', '--', 'preprocess', FILE, '--rate-in-hz', '100', '--format', 'json'], { cwd: ROOT, encoding: 'utf8', maxBuffer: 64 << 20 }),
+    execFileSync('cargo', ['run', '--quiet', '-p', 'fewimu-cli', '--', 'preprocess', FILE, '--format', 'json'], { cwd: ROOT, encoding: 'utf8', maxBuffer: 64 << 20 }),
   );
   // An independent reader of the same table, in JavaScript.
   const lines = readFileSync(FILE, 'utf8').split(/\r?\n/);
   const header = lines.findIndex((l) => l.startsWith('PacketCounter'));
+  assert.ok(header > 0, 'the Xsens header line');
   const cols = lines[header].split('\t');
   const idx = ['Acc_X', 'Acc_Y', 'Acc_Z'].map((c) => cols.indexOf(c));
   const rows = lines.slice(header + 1).filter((l) => l.trim());
@@ -32,6 +33,8 @@ test('native CLI and wasm in Chromium agree on a real lower-back recording', asy
     idx.forEach((c, k) => (acc[3 * i + k] = Number(f[c])));
   });
   assert.equal(rows.length, native.frames_in);
+  assert.equal(native.filled_samples, 0);
+  assert.equal(native.rate_in_hz, 100);
 
   const site = await openSite();
   try {

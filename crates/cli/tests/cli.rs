@@ -72,7 +72,7 @@ fn bad_value_names_file_line_and_column() {
     assert!(!out.status.success());
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(
-        err.contains("bad.csv:3: column 'Acc_Y': 'oops' is not a number"),
+        err.contains("bad.csv: IMU CSV line 3, column 2: 'oops' is not a number"),
         "{err}"
     );
 }
@@ -98,8 +98,16 @@ fn bad_parameters_and_missing_columns_are_reported() {
         "--columns",
         "a,b,c",
     ]);
+    let err = String::from_utf8_lossy(&out.stderr);
     assert!(
-        String::from_utf8_lossy(&out.stderr).contains("no header line names all of the columns")
+        err.contains("ok.csv: IMU CSV line 1: no column 'a' in the header"),
+        "{err}"
+    );
+    let out = fewimu(&["preprocess", p.to_str().unwrap()]);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("not a format with a declared rate: give --rate-in-hz"),
+        "{err}"
     );
 }
 
@@ -119,18 +127,14 @@ fn preprocess_real_lower_back_recording() {
     let Some(data) = data_dir() else { return };
     let file = data.join("voisard2023_ipol_gait_imu/GaitData/1-1_lb.txt");
     assert!(file.is_file(), "missing {}", file.display());
-    let out = fewimu(&[
-        "preprocess",
-        file.to_str().unwrap(),
-        "--rate-in-hz",
-        "100",
-        "--format",
-        "json",
-    ]);
+    // The rate comes from the file's `Acquisition frequency: 100 Hz` line.
+    let out = fewimu(&["preprocess", file.to_str().unwrap(), "--format", "json"]);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "{stderr}");
+    // This trial lost wireless packets: they are filled, and the user is told.
     assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
+        stderr.contains("1-1_lb.txt: filled") && stderr.contains("by linear interpolation"),
+        "{stderr}"
     );
     let json: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     let field = |name: &str| {
@@ -153,4 +157,277 @@ fn preprocess_real_lower_back_recording() {
         json["dyn_acc_mps2"].as_array().unwrap().len() as f64,
         frames_out
     );
+    assert!(field("filled_samples") > 0.0);
+    assert_eq!(field("rate_in_hz"), 100.0);
+}
+
+fn inspect_json(path: &std::path::Path, extra: &[&str]) -> serde_json::Value {
+    let mut args = vec!["inspect", path.to_str().unwrap(), "--json"];
+    args.extend_from_slice(extra);
+    let out = fewimu(&args);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    serde_json::from_slice(&out.stdout).unwrap()
+}
+
+#[test]
+fn inspect_reports_the_promised_keys_for_every_kind_of_file() {
+    let Some(data) = data_dir() else { return };
+    for rel in [
+        "hdm05_asf_amc/paired_amc_c3d/HDM_dg_06-03_03_120.amc",
+        "c3d_org_samples/sample_03/gait-pig.c3d",
+        "mann_dog_mocap_bvh/D1_007_KAN01_001.bvh",
+        "opensim_trc/gait2354_subject01/subject01_walk1.trc",
+        "voisard2023_ipol_gait_imu/GaitData/6-1_lb.txt",
+        "gaitpy_demo_lumbar/demo_data.csv",
+    ] {
+        let v = inspect_json(&data.join(rel), &[]);
+        for key in [
+            "format",
+            "frames",
+            "rate_hz",
+            "duration_s",
+            "labels",
+            "units",
+            "events",
+            "warnings",
+        ] {
+            assert!(v.get(key).is_some(), "{rel}: no '{key}' in {v}");
+        }
+    }
+    let amc = inspect_json(
+        &data.join("hdm05_asf_amc/paired_amc_c3d/HDM_dg_06-03_03_120.amc"),
+        &[],
+    );
+    assert_eq!(
+        (
+            amc["format"].as_str(),
+            amc["frames"].as_u64(),
+            amc["rate_hz"].as_f64()
+        ),
+        (Some("AMC"), Some(202), Some(120.0))
+    );
+    assert!(
+        amc["asf"].as_str().unwrap().ends_with("HDM_dg.asf"),
+        "the skeleton beside the clip is found"
+    );
+    let c3d = inspect_json(&data.join("c3d_org_samples/sample_03/gait-pig.c3d"), &[]);
+    assert_eq!(
+        (
+            c3d["points"].as_u64(),
+            c3d["analog_channels"].as_u64(),
+            c3d["analog_rate_hz"].as_f64()
+        ),
+        (Some(77), Some(30), Some(800.0))
+    );
+    assert_eq!(c3d["events"].as_array().unwrap().len(), 9);
+    let imu = inspect_json(
+        &data.join("voisard2023_ipol_gait_imu/GaitData/6-1_lb.txt"),
+        &[],
+    );
+    assert!(
+        imu["gaps"].as_u64().unwrap() > 0 && imu["missing_samples"].as_u64().unwrap() > 0,
+        "{imu}"
+    );
+    let trc = inspect_json(
+        &data.join("opensim_trc/gait2354_subject01/subject01_walk1.trc"),
+        &[],
+    );
+    assert_eq!(
+        (
+            trc["points"].as_u64(),
+            trc["frames"].as_u64(),
+            trc["rate_hz"].as_f64()
+        ),
+        (Some(41), Some(151), Some(60.0))
+    );
+}
+
+#[test]
+fn inspect_names_the_file_and_the_cause_of_a_bad_file() {
+    let Some(data) = data_dir() else { return };
+    let out = fewimu(&[
+        "inspect",
+        data.join("opensim_trc/pyomeca_csv_flavoured/markers.trc")
+            .to_str()
+            .unwrap(),
+    ]);
+    assert!(!out.status.success());
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("markers.trc: TRC line 3") && err.contains("declared 652, found 93"),
+        "{err}"
+    );
+    let p = scratch(
+        "lonely.amc",
+        ":FULLY-SPECIFIED\n:DEGREES\n1\nroot 0 0 0 0 0 0\n",
+    );
+    let out = fewimu(&["inspect", p.to_str().unwrap()]);
+    assert!(
+        String::from_utf8_lossy(&out.stderr).contains("an AMC needs its skeleton: give --asf FILE")
+    );
+}
+
+/// Reads a CSV of numbers (after its header) into rows.
+fn numeric_csv(path: &std::path::Path) -> (Vec<String>, Vec<Vec<f64>>) {
+    let text = std::fs::read_to_string(path).unwrap();
+    let mut lines = text.lines();
+    let header = lines
+        .next()
+        .unwrap()
+        .split(',')
+        .map(str::to_owned)
+        .collect();
+    let rows = lines
+        .map(|l| {
+            l.split(',')
+                .map(|v| v.parse().unwrap_or(f64::NAN))
+                .collect()
+        })
+        .collect();
+    (header, rows)
+}
+
+#[test]
+fn convert_amc_to_bvh_keeps_every_joint_position() {
+    let Some(data) = data_dir() else { return };
+    let dir = std::env::temp_dir().join(format!("fewimu-cli-convert-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let amc = data.join("cmu_asf_amc/02/02_01.amc");
+    let (bvh, a_csv, b_csv) = (
+        dir.join("02_01.bvh"),
+        dir.join("from_amc.csv"),
+        dir.join("from_bvh.csv"),
+    );
+    // The BVH writer and reader both default to centimetres, so no unit option is needed.
+    for (from, to) in [(&amc, &bvh), (&amc, &a_csv), (&bvh, &b_csv)] {
+        let out = fewimu(&["convert", from.to_str().unwrap(), to.to_str().unwrap()]);
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+    }
+    let (ha, ra) = numeric_csv(&a_csv);
+    let (hb, rb) = numeric_csv(&b_csv);
+    assert_eq!(ha, hb);
+    assert_eq!(ra.len(), 343);
+    let worst = ra
+        .iter()
+        .zip(&rb)
+        .flat_map(|(x, y)| x.iter().zip(y).skip(1).map(|(p, q)| (p - q).abs()))
+        .fold(0.0, f64::max);
+    assert!(
+        worst < 1e-3,
+        "largest joint-position difference AMC vs BVH: {worst} m"
+    );
+}
+
+#[test]
+fn convert_c3d_to_trc_and_back_keeps_the_markers() {
+    let Some(data) = data_dir() else { return };
+    let dir = std::env::temp_dir().join(format!("fewimu-cli-markers-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let c3d = data.join("c3d_org_samples/sample_01/Eb015pi.c3d");
+    let (trc, back, a, b) = (
+        dir.join("eb.trc"),
+        dir.join("eb.c3d"),
+        dir.join("a.csv"),
+        dir.join("b.csv"),
+    );
+    for (from, to) in [(&c3d, &trc), (&trc, &back), (&c3d, &a), (&back, &b)] {
+        let out = fewimu(&["convert", from.to_str().unwrap(), to.to_str().unwrap()]);
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+    }
+    let (ha, ra) = numeric_csv(&a);
+    let (hb, rb) = numeric_csv(&b);
+    assert_eq!(ha, hb);
+    assert_eq!(ra.len(), 450);
+    for (x, y) in ra.iter().zip(&rb) {
+        for (p, q) in x.iter().zip(y) {
+            assert!(
+                (p.is_nan() && q.is_nan()) || (p - q).abs() < 1e-3,
+                "{p} vs {q}"
+            );
+        }
+    }
+    let out = fewimu(&[
+        "convert",
+        c3d.to_str().unwrap(),
+        dir.join("x.bvh").to_str().unwrap(),
+    ]);
+    assert!(
+        String::from_utf8_lossy(&out.stderr).contains("cannot convert"),
+        "markers have no skeleton to write as BVH"
+    );
+}
+
+#[test]
+fn virtual_imu_of_a_real_walk() {
+    let Some(data) = data_dir() else { return };
+    let out_csv = std::env::temp_dir().join(format!("fewimu-vimu-{}.csv", std::process::id()));
+    let amc = data.join("cmu_asf_amc/02/02_01.amc");
+    let out = fewimu(&[
+        "virtual-imu",
+        amc.to_str().unwrap(),
+        "--sensor",
+        "lwrist",
+        "--sensor",
+        "rwrist",
+        "--sensor",
+        "lowerback:0,0.05,0",
+        "--out",
+        out_csv.to_str().unwrap(),
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let (header, rows) = numeric_csv(&out_csv);
+    assert_eq!(header.len(), 1 + 3 * 6 + 2, "{header:?}");
+    assert_eq!(header.last().map(String::as_str), Some("contact_right"));
+    // 343 frames at 120 Hz span 2.85 s: 72 frames at 25 Hz.
+    assert_eq!(rows.len(), 72);
+    let col = |name: &str| header.iter().position(|h| h == name).unwrap();
+    let (ax, ay, az) = (
+        col("lowerback_acc_x_mps2"),
+        col("lowerback_acc_y_mps2"),
+        col("lowerback_acc_z_mps2"),
+    );
+    let mean_norm = rows
+        .iter()
+        .map(|r| (r[ax].powi(2) + r[ay].powi(2) + r[az].powi(2)).sqrt())
+        .sum::<f64>()
+        / rows.len() as f64;
+    assert!(
+        (8.5..11.5).contains(&mean_norm),
+        "the trunk sensor feels about 1 g on average: {mean_norm}"
+    );
+    for r in &rows {
+        let n = (r[ax].powi(2) + r[ay].powi(2) + r[az].powi(2)).sqrt();
+        assert!(n < 40.0, "no edge artefacts: {n} m/s²");
+    }
+    for foot in ["contact_left", "contact_right"] {
+        let c = col(foot);
+        let share = rows.iter().filter(|r| r[c] == 1.0).count() as f64 / rows.len() as f64;
+        assert!((0.2..0.9).contains(&share), "{foot}: stance share {share}");
+    }
+    let out = fewimu(&[
+        "virtual-imu",
+        amc.to_str().unwrap(),
+        "--sensor",
+        "nose",
+        "--out",
+        out_csv.to_str().unwrap(),
+    ]);
+    assert!(String::from_utf8_lossy(&out.stderr)
+        .contains("no joint 'nose'; the joints are root, lhipjoint"));
 }

@@ -9,6 +9,7 @@
 pub mod asf_amc;
 pub mod bvh;
 pub mod c3d;
+pub mod csv_export;
 mod error;
 pub mod imu;
 pub mod imu_text;

@@ -63,18 +63,18 @@ pub fn euler_product(axes: &[Axis], angles_rad: &[f64]) -> UnitQuaternion<f64> {
 
 /// Inverse of [`euler_product`] for three distinct axes: the angles (radians) whose product
 /// in the order `axes` gives `q`. The middle angle lies in [−π/2, π/2]; at gimbal lock
-/// the first angle takes all of the rotation about the shared axis.
-pub fn euler_angles(q: &UnitQuaternion<f64>, axes: [Axis; 3]) -> [f64; 3] {
+/// the first angle takes all of the rotation about the shared axis. `None` when the axes
+/// are not three distinct ones (such as `Z X Z`).
+pub fn euler_angles(q: &UnitQuaternion<f64>, axes: [Axis; 3]) -> Option<[f64; 3]> {
     let idx = |a: Axis| match a {
         Axis::X => 0usize,
         Axis::Y => 1,
         Axis::Z => 2,
     };
     let (i, j, k) = (idx(axes[0]), idx(axes[1]), idx(axes[2]));
-    assert!(
-        i != j && j != k && i != k,
-        "euler_angles needs three distinct axes"
-    );
+    if i == j || j == k || i == k {
+        return None;
+    }
     // Sign of the permutation (i, j, k): +1 for cyclic (xyz, yzx, zxy).
     let sign = if (j + 3 - i) % 3 == 1 { 1.0 } else { -1.0 };
     let m = q.to_rotation_matrix();
@@ -85,11 +85,11 @@ pub fn euler_angles(q: &UnitQuaternion<f64>, axes: [Axis; 3]) -> [f64; 3] {
     if sb.abs() < 1.0 - 1e-12 {
         let a = (-sign * r(j, k)).atan2(r(k, k));
         let c = (-sign * r(i, j)).atan2(r(i, i));
-        [a, b, c]
+        Some([a, b, c])
     } else {
         // Gimbal lock: c = 0, a from the remaining 2×2 block.
         let a = (sign * r(k, j)).atan2(r(j, j));
-        [a, b, 0.0]
+        Some([a, b, 0.0])
     }
 }
 
@@ -236,14 +236,15 @@ mod tests {
         for order in orders {
             for a in angles {
                 let q = euler_product(&order, &a);
-                let back = euler_angles(&q, order);
+                let back = euler_angles(&q, order).unwrap();
                 let q2 = euler_product(&order, &back);
                 assert!(q.angle_to(&q2) < 1e-9, "{order:?} {a:?} → {back:?}");
             }
         }
         // Gimbal lock still reproduces the rotation.
         let q = euler_product(&[Z, X, Y], &[0.4, std::f64::consts::FRAC_PI_2, 0.3]);
-        let back = euler_angles(&q, [Z, X, Y]);
+        let back = euler_angles(&q, [Z, X, Y]).unwrap();
+        assert_eq!(euler_angles(&q, [Z, X, Z]), None);
         assert!(q.angle_to(&euler_product(&[Z, X, Y], &back)) < 1e-6);
     }
 

@@ -25,11 +25,13 @@
 //! ```
 
 mod error;
+mod gaps;
 mod magnitude;
 mod moving_average;
 mod resample;
 
 pub use error::{Error, Result};
+pub use gaps::interpolate_gaps;
 pub use magnitude::{norm_minus_g, STANDARD_GRAVITY_MPS2};
 pub use moving_average::{moving_average, moving_average_channels};
 pub use resample::{resample, resample_channels, resampled_len, ResampleParams, Resampler};
@@ -37,9 +39,9 @@ pub use resample::{resample, resample_channels, resampled_len, ResampleParams, R
 mod pipeline;
 pub use pipeline::{preprocess_acc, PreprocessParams, ValidPreprocessParams};
 
-/// Checks that `data` holds whole frames of `channels` values and that every sample is
-/// finite; returns the number of frames.
-pub(crate) fn check_frames(data: &[f32], channels: usize) -> Result<usize> {
+/// Checks that `data` holds whole frames of `channels` values; returns the number of
+/// frames.
+pub(crate) fn check_shape(data: &[f32], channels: usize) -> Result<usize> {
     if channels == 0 {
         return Err(Error::ZeroChannels);
     }
@@ -49,12 +51,29 @@ pub(crate) fn check_frames(data: &[f32], channels: usize) -> Result<usize> {
             channels,
         });
     }
-    if let Some(index) = data.iter().position(|v| !v.is_finite()) {
+    Ok(data.len() / channels)
+}
+
+/// Like [`check_shape`], and every sample must be finite (for the first offending one,
+/// `bad` says whether it counts).
+fn check_values(data: &[f32], channels: usize, bad: impl Fn(f32) -> bool) -> Result<usize> {
+    let frames = check_shape(data, channels)?;
+    if let Some(index) = data.iter().position(|&v| bad(v)) {
         return Err(Error::NonFinite {
             frame: index / channels,
             channel: index % channels,
             value: data[index],
         });
     }
-    Ok(data.len() / channels)
+    Ok(frames)
+}
+
+/// Checks whole frames of finite samples; returns the number of frames.
+pub(crate) fn check_frames(data: &[f32], channels: usize) -> Result<usize> {
+    check_values(data, channels, |v| !v.is_finite())
+}
+
+/// Checks whole frames whose samples are finite or NaN (a gap); returns the frames.
+pub(crate) fn check_frames_with_gaps(data: &[f32], channels: usize) -> Result<usize> {
+    check_values(data, channels, f32::is_infinite)
 }

@@ -75,7 +75,9 @@ const TABLE_OVERSAMPLING: usize = 512;
 /// first input, and the output covers the input's time span. When down-sampling, the
 /// kernel is a low-pass at `rolloff` × the output Nyquist frequency, so components that
 /// would alias are removed first. Near the ends, where the kernel runs off the data, the
-/// weights that remain are renormalised to sum to one (a constant stays constant).
+/// signal is continued by point reflection about the end sample (`x[−k] = 2x[0] − x[k]`),
+/// so constants and linear trends — a walking subject's forward position — continue
+/// exactly and their derivatives stay clean up to the last sample.
 #[derive(Debug, Clone)]
 pub struct Resampler {
     params: ResampleParams,
@@ -148,19 +150,37 @@ impl Resampler {
         let frames_out = self.output_len(frames);
         let mut out = vec![0.0f32; frames_out * channels];
         let mut acc = vec![0.0f64; channels];
-        let last = frames as f64 - 1.0;
+        let last = frames - 1;
         for k in 0..frames_out {
             let t = k as f64 * self.step;
-            let lo = (t - self.half_width).ceil().max(0.0) as usize;
-            let hi = (t + self.half_width).floor().min(last) as usize;
+            let lo = (t - self.half_width).ceil() as i64;
+            let hi = (t + self.half_width).floor() as i64;
             acc.fill(0.0);
             let mut weight_sum = 0.0;
             for j in lo..=hi {
                 let w = self.kernel(t - j as f64);
                 weight_sum += w;
-                let row = &data[j * channels..(j + 1) * channels];
-                for (a, &v) in acc.iter_mut().zip(row) {
-                    *a += w * f64::from(v);
+                if (0..=last as i64).contains(&j) {
+                    let row = &data[j as usize * channels..(j as usize + 1) * channels];
+                    for (a, &v) in acc.iter_mut().zip(row) {
+                        *a += w * f64::from(v);
+                    }
+                } else {
+                    // Beyond an end: the point reflection 2·x[end] − x[mirror], which
+                    // continues constants and linear trends exactly.
+                    let (edge, mirror) = if j < 0 {
+                        (0, (-j) as usize)
+                    } else {
+                        (last, (2 * last as i64 - j) as usize)
+                    };
+                    let mirror = mirror.min(last);
+                    let (e, m) = (
+                        &data[edge * channels..(edge + 1) * channels],
+                        &data[mirror * channels..(mirror + 1) * channels],
+                    );
+                    for ((a, &ev), &mv) in acc.iter_mut().zip(e).zip(m) {
+                        *a += w * (2.0 * f64::from(ev) - f64::from(mv));
+                    }
                 }
             }
             for (o, a) in out[k * channels..(k + 1) * channels].iter_mut().zip(&acc) {
@@ -304,6 +324,18 @@ mod tests {
         for (fin, fout) in [(100.0, 25.0), (120.0, 25.0), (25.0, 60.0)] {
             let y = resample(&x, fin, fout).unwrap();
             assert!(y.iter().all(|v| (v - 3.5).abs() < 1e-5), "{fin}→{fout}");
+        }
+    }
+
+    #[test]
+    fn linear_trends_continue_up_to_the_edges() {
+        // 1.2 m/s forward at 120 Hz for 3 s: resampled to 25 Hz it must stay a ramp,
+        // with no bend at either end (a bend is a spurious acceleration downstream).
+        let x: Vec<f32> = (0..361).map(|i| 0.5 + 1.2 * i as f32 / 120.0).collect();
+        let y = resample(&x, 120.0, 25.0).unwrap();
+        for (k, v) in y.iter().enumerate() {
+            let want = 0.5 + 1.2 * k as f64 / 25.0;
+            assert!((f64::from(*v) - want).abs() < 2e-5, "k={k}: {v} vs {want}");
         }
     }
 

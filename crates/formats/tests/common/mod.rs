@@ -12,8 +12,15 @@ pub fn data_dir() -> Option<PathBuf> {
     if dir.is_dir() {
         return Some(dir);
     }
-    assert!(std::env::var_os("CI").is_none(), "CI: the shared data is missing at {}", dir.display());
-    eprintln!("skipped: no shared data at {} (set FEWIMU_DATA)", dir.display());
+    assert!(
+        std::env::var_os("CI").is_none(),
+        "CI: the shared data is missing at {}",
+        dir.display()
+    );
+    eprintln!(
+        "skipped: no shared data at {} (set FEWIMU_DATA)",
+        dir.display()
+    );
     None
 }
 

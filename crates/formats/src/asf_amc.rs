@@ -1,1 +1,0 @@
-//! ASF/AMC reader (being written).

@@ -1,0 +1,425 @@
+//! Byte-level helpers shared by the ASF/AMC and BVH readers: lines, tokens and numbers,
+//! all on byte slices so that reading allocates no string per token.
+
+/// Whitespace between tokens: space, tab, CR, vertical tab, form feed.
+#[inline]
+pub(crate) fn is_space(b: u8) -> bool {
+    matches!(b, b' ' | b'\t' | b'\r' | 0x0b | 0x0c)
+}
+
+/// The lines of a file: `(1-based line number, bytes without the line ending)`. Accepts
+/// LF and CRLF (a CR before the LF is left in the line and counts as whitespace).
+pub(crate) struct Lines<'a> {
+    bytes: &'a [u8],
+    pos: usize,
+    line: usize,
+}
+
+impl<'a> Lines<'a> {
+    pub(crate) fn new(bytes: &'a [u8]) -> Self {
+        Self {
+            bytes,
+            pos: 0,
+            line: 0,
+        }
+    }
+}
+
+impl<'a> Iterator for Lines<'a> {
+    type Item = (usize, &'a [u8]);
+
+    #[inline]
+    fn next(&mut self) -> Option<Self::Item> {
+        let rest = self.bytes.get(self.pos..)?;
+        if rest.is_empty() {
+            return None;
+        }
+        self.line += 1;
+        match rest.iter().position(|&b| b == b'\n') {
+            Some(n) => {
+                self.pos += n + 1;
+                Some((self.line, &rest[..n]))
+            }
+            None => {
+                self.pos = self.bytes.len();
+                Some((self.line, rest))
+            }
+        }
+    }
+}
+
+/// The whitespace-separated tokens of a line: `(1-based byte column, token)`.
+#[derive(Clone)]
+pub(crate) struct Tokens<'a> {
+    line: &'a [u8],
+    pos: usize,
+}
+
+impl<'a> Tokens<'a> {
+    pub(crate) fn new(line: &'a [u8]) -> Self {
+        Self { line, pos: 0 }
+    }
+
+    /// The rest of the line after the tokens read so far, without surrounding whitespace.
+    pub(crate) fn rest(&self) -> &'a [u8] {
+        trim(self.line.get(self.pos..).unwrap_or_default())
+    }
+}
+
+impl<'a> Iterator for Tokens<'a> {
+    type Item = (usize, &'a [u8]);
+
+    #[inline]
+    fn next(&mut self) -> Option<Self::Item> {
+        let line = self.line;
+        let mut i = self.pos;
+        while i < line.len() && is_space(line[i]) {
+            i += 1;
+        }
+        if i >= line.len() {
+            self.pos = line.len();
+            return None;
+        }
+        let start = i;
+        while i < line.len() && !is_space(line[i]) {
+            i += 1;
+        }
+        self.pos = i;
+        Some((start + 1, &line[start..i]))
+    }
+}
+
+/// `s` without leading and trailing whitespace.
+pub(crate) fn trim(s: &[u8]) -> &[u8] {
+    let start = s.iter().position(|&b| !is_space(b)).unwrap_or(s.len());
+    let end = s
+        .iter()
+        .rposition(|&b| !is_space(b))
+        .map_or(start, |e| e + 1);
+    &s[start..end.max(start)]
+}
+
+/// The part of a line before a `#` comment.
+pub(crate) fn strip_comment(line: &[u8]) -> &[u8] {
+    match line.iter().position(|&b| b == b'#') {
+        Some(n) => &line[..n],
+        None => line,
+    }
+}
+
+/// A token for an error message: lossy UTF-8, at most 40 characters.
+pub(crate) fn show(token: &[u8]) -> String {
+    let s = String::from_utf8_lossy(token);
+    if s.chars().count() > 40 {
+        let mut t: String = s.chars().take(40).collect();
+        t.push('…');
+        t
+    } else {
+        s.into_owned()
+    }
+}
+
+/// Case-insensitive ASCII comparison.
+#[inline]
+pub(crate) fn eq_ci(a: &[u8], b: &[u8]) -> bool {
+    a.eq_ignore_ascii_case(b)
+}
+
+const POW10: [f64; 23] = [
+    1e0, 1e1, 1e2, 1e3, 1e4, 1e5, 1e6, 1e7, 1e8, 1e9, 1e10, 1e11, 1e12, 1e13, 1e14, 1e15, 1e16,
+    1e17, 1e18, 1e19, 1e20, 1e21, 1e22,
+];
+
+/// Parses a decimal number exactly as `str::parse::<f64>` does (same value, same
+/// accepted syntax). Plain decimals of at most 15 significant digits with a small
+/// exponent take a fast path that is exact (Clinger: both operands are exact doubles and
+/// one IEEE operation rounds correctly); everything else goes to the standard library.
+#[inline]
+pub(crate) fn parse_f64(s: &[u8]) -> Option<f64> {
+    match fast_f64(s) {
+        Some(v) => Some(v),
+        None => std::str::from_utf8(s).ok()?.parse().ok(),
+    }
+}
+
+#[inline]
+fn fast_f64(s: &[u8]) -> Option<f64> {
+    let (neg, mut i) = match s.first()? {
+        b'-' => (true, 1),
+        b'+' => (false, 1),
+        _ => (false, 0),
+    };
+    let mut mant: u64 = 0;
+    let mut digits = 0u32; // significant digits taken into `mant`
+    let mut any = false;
+    let mut exp: i32 = 0;
+    while let Some(&c) = s.get(i) {
+        if !c.is_ascii_digit() {
+            break;
+        }
+        any = true;
+        if mant != 0 || c != b'0' {
+            digits += 1;
+            if digits > 15 {
+                return None;
+            }
+            mant = mant * 10 + u64::from(c - b'0');
+        }
+        i += 1;
+    }
+    if s.get(i) == Some(&b'.') {
+        i += 1;
+        while let Some(&c) = s.get(i) {
+            if !c.is_ascii_digit() {
+                break;
+            }
+            any = true;
+            if mant != 0 || c != b'0' {
+                digits += 1;
+                if digits > 15 {
+                    return None;
+                }
+                mant = mant * 10 + u64::from(c - b'0');
+            }
+            exp -= 1;
+            i += 1;
+        }
+    }
+    if !any {
+        return None;
+    }
+    if let Some(&(b'e' | b'E')) = s.get(i) {
+        i += 1;
+        let eneg = match s.get(i) {
+            Some(b'-') => {
+                i += 1;
+                true
+            }
+            Some(b'+') => {
+                i += 1;
+                false
+            }
+            _ => false,
+        };
+        let mut e: i32 = 0;
+        let mut edigits = false;
+        while let Some(&c) = s.get(i) {
+            if !c.is_ascii_digit() {
+                break;
+            }
+            edigits = true;
+            if e > 10_000 {
+                return None;
+            }
+            e = e * 10 + i32::from(c - b'0');
+            i += 1;
+        }
+        if !edigits {
+            return None;
+        }
+        exp += if eneg { -e } else { e };
+    }
+    if i != s.len() {
+        return None;
+    }
+    // mant < 10^15 < 2^53: exact as a double.
+    let m = mant as f64;
+    let v = if mant == 0 {
+        0.0
+    } else if (0..=22).contains(&exp) {
+        m * POW10[exp as usize]
+    } else if (-22..0).contains(&exp) {
+        m / POW10[(-exp) as usize]
+    } else {
+        return None;
+    };
+    Some(if neg { -v } else { v })
+}
+
+/// Parses an unsigned decimal integer (digits only).
+#[inline]
+pub(crate) fn parse_uint(s: &[u8]) -> Option<u64> {
+    if s.is_empty() || s.len() > 18 {
+        return None;
+    }
+    let mut v: u64 = 0;
+    for &c in s {
+        if !c.is_ascii_digit() {
+            return None;
+        }
+        v = v * 10 + u64::from(c - b'0');
+    }
+    Some(v)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn same(a: Option<f64>, b: Option<f64>) -> bool {
+        match (a, b) {
+            (Some(x), Some(y)) => x.to_bits() == y.to_bits() || (x.is_nan() && y.is_nan()),
+            (None, None) => true,
+            _ => false,
+        }
+    }
+
+    #[test]
+    fn agrees_with_std_on_tricky_numbers() {
+        for s in [
+            "0",
+            "-0",
+            "+0",
+            "1",
+            "-1",
+            ".5",
+            "5.",
+            ".",
+            "-.",
+            "+",
+            "-",
+            "",
+            "1e5",
+            "1E-5",
+            "1e",
+            "1e+",
+            "2.5e-3",
+            "0.1",
+            "0.3",
+            "123456789012345",
+            "1234567890123456",
+            "12345678901234567890",
+            "0.000000000000000000001",
+            "1e22",
+            "1e23",
+            "1e-22",
+            "1e-23",
+            "9007199254740993",
+            "inf",
+            "-inf",
+            "NaN",
+            "infinity",
+            "1.2.3",
+            "1-2",
+            "0x10",
+            "7.62852e-016",
+            "1.53551e-011",
+            "-4.21828e-011",
+            "00000.1000",
+            "1_0",
+            " 1",
+            "1 ",
+            "17.50",
+            "99999999999999999999e-30",
+            "4.9e-324",
+            "1.7976931348623157e308",
+        ] {
+            let want = s.parse::<f64>().ok();
+            assert!(
+                same(parse_f64(s.as_bytes()), want),
+                "{s}: {:?} vs {want:?}",
+                parse_f64(s.as_bytes())
+            );
+        }
+    }
+
+    #[test]
+    fn agrees_with_std_on_random_decimals() {
+        // A fixed-seed LCG: decimals with 1–17 digits, a point anywhere, exponents.
+        let mut x: u64 = 0x2545_f491_4f6c_dd1d;
+        let mut next = || {
+            x = x
+                .wrapping_mul(6_364_136_223_846_793_005)
+                .wrapping_add(1_442_695_040_888_963_407);
+            x >> 33
+        };
+        for _ in 0..200_000 {
+            let n = 1 + (next() % 17) as usize;
+            let mut s = String::new();
+            if next() % 2 == 0 {
+                s.push('-');
+            }
+            let point = (next() % (n as u64 + 1)) as usize;
+            for k in 0..n {
+                if k == point {
+                    s.push('.');
+                }
+                s.push(char::from(b'0' + (next() % 10) as u8));
+            }
+            if next() % 4 == 0 {
+                s.push_str(&format!("e{}", next() % 60));
+                if next() % 2 == 0 {
+                    s = s.replace('e', "e-");
+                }
+            }
+            assert!(same(parse_f64(s.as_bytes()), s.parse().ok()), "{s}");
+        }
+    }
+
+    /// Every token of every ASF, AMC and BVH file of the shared data parses to the same
+    /// value (bit for bit) as with `str::parse::<f64>`, or is rejected by both.
+    #[test]
+    fn agrees_with_std_on_every_token_of_the_shared_files() {
+        let dir = std::env::var_os("FEWIMU_DATA")
+            .map(std::path::PathBuf::from)
+            .unwrap_or_else(|| {
+                std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../../shared/data")
+            });
+        if !dir.is_dir() {
+            eprintln!("skipped: no shared data at {}", dir.display());
+            return;
+        }
+        let mut files = Vec::new();
+        let mut stack = vec![dir];
+        while let Some(d) = stack.pop() {
+            for e in std::fs::read_dir(&d).unwrap() {
+                let p = e.unwrap().path();
+                if p.is_dir() {
+                    stack.push(p);
+                } else if matches!(
+                    p.extension()
+                        .and_then(|e| e.to_str())
+                        .map(str::to_ascii_lowercase)
+                        .as_deref(),
+                    Some("asf" | "amc" | "bvh")
+                ) {
+                    files.push(p);
+                }
+            }
+        }
+        assert!(files.len() >= 60, "{}", files.len());
+        let (mut numbers, mut fast) = (0usize, 0usize);
+        for f in files {
+            let bytes = std::fs::read(&f).unwrap();
+            for (_, line) in Lines::new(&bytes) {
+                for (_, tok) in Tokens::new(line) {
+                    let want = std::str::from_utf8(tok)
+                        .ok()
+                        .and_then(|s| s.parse::<f64>().ok());
+                    assert!(same(parse_f64(tok), want), "{}: {}", f.display(), show(tok));
+                    if want.is_some() {
+                        numbers += 1;
+                        fast += usize::from(fast_f64(tok).is_some());
+                    }
+                }
+            }
+        }
+        assert!(numbers > 1_000_000, "{numbers}");
+        eprintln!("{numbers} numbers, {fast} on the fast path");
+        // The fast path handles essentially all of them.
+        assert!(fast as f64 > 0.999 * numbers as f64, "{fast} of {numbers}");
+    }
+
+    #[test]
+    fn lines_and_tokens() {
+        let t = b"a b\r\n\tc  d\n\ne";
+        let v: Vec<_> = Lines::new(t).collect();
+        assert_eq!(v.len(), 4);
+        assert_eq!(v[0], (1, &b"a b\r"[..]));
+        let toks: Vec<_> = Tokens::new(v[1].1).collect();
+        assert_eq!(toks, vec![(2, &b"c"[..]), (5, &b"d"[..])]);
+        assert_eq!(v[3], (4, &b"e"[..]));
+        assert_eq!(trim(b" \t x y \r"), b"x y");
+        assert_eq!(trim(b"   "), b"");
+    }
+}

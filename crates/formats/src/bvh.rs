@@ -1,1 +1,0 @@
-//! BVH reader and writer (being written).

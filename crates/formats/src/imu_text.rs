@@ -1,1 +1,0 @@
-//! IMU text exports (being written).

@@ -1,1 +1,0 @@
-//! TRC marker files and OpenSim .mot/.sto tables (being written).
