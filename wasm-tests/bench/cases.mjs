@@ -155,3 +155,53 @@ export function format(rows, title) {
   }
   return lines.join('\n');
 }
+
+/**
+ * Parse throughput of the wasm readers on real files, beside baselines measured in the
+ * same run: three.js's BVHLoader (given the text already decoded, which favours it),
+ * splitting the same text into lines and tokens (a floor for any JS text parser), and a
+ * copy of the bytes (the floor for a binary reader).
+ * @param {{bvh: Uint8Array, asf: Uint8Array, amc: Uint8Array, c3d: Uint8Array}} files
+ */
+export function parseCases(fewimu, files, BVHLoader) {
+  const bvhText = new TextDecoder().decode(files.bvh);
+  const amcText = new TextDecoder().decode(files.amc);
+  const tokens = (text) => {
+    let n = 0;
+    for (const line of text.split('\n')) n += line.split(/\s+/).length;
+    return n;
+  };
+  const free = (o) => o.free();
+  return [
+    {
+      group: `BVH ${(files.bvh.length / 1e6).toFixed(2)} MB (dog, 66 channels)`,
+      bytes: files.bvh.length,
+      baselines: { 'three.js BVHLoader': () => new BVHLoader().parse(bvhText), 'js split lines+tokens': () => tokens(bvhText) },
+      fewimu: () => free(fewimu.readBvh(files.bvh)),
+    },
+    {
+      group: `ASF/AMC ${(files.amc.length / 1e6).toFixed(2)} MB (HDM05)`,
+      bytes: files.amc.length,
+      baselines: { 'js split lines+tokens': () => tokens(amcText) },
+      fewimu: () => free(fewimu.readAsfAmc(files.asf, files.amc)),
+    },
+    {
+      group: `C3D ${(files.c3d.length / 1e6).toFixed(2)} MB (Vicon, 51 markers, 38 analog)`,
+      bytes: files.c3d.length,
+      baselines: { 'js copy of the bytes (floor)': () => files.c3d.slice() },
+      fewimu: () => free(fewimu.readC3d(files.c3d)),
+    },
+  ];
+}
+
+export function runParse(fewimu, files, BVHLoader, now) {
+  const rows = [];
+  for (const c of parseCases(fewimu, files, BVHLoader)) {
+    const fewimuMs = time(c.fewimu, now, { runs: 9, warmup: 2 });
+    for (const [name, fn] of Object.entries(c.baselines)) {
+      const baselineMs = time(fn, now, { runs: 9, warmup: 2 });
+      rows.push({ group: `${c.group}: ${(c.bytes / 1e3 / fewimuMs).toFixed(0)} MB/s`, baseline: `${name} ${(c.bytes / 1e3 / baselineMs).toFixed(0)} MB/s`, baselineMs, fewimuMs, ratio: fewimuMs / baselineMs });
+    }
+  }
+  return rows;
+}

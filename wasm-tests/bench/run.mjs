@@ -1,22 +1,38 @@
 // `npm run bench` (wasm part): the cases of cases.mjs in Node and in headless Chromium.
 import { performance } from 'node:perf_hooks';
-import { writeFileSync } from 'node:fs';
-import { join } from 'node:path';
+import { existsSync, readFileSync, writeFileSync } from 'node:fs';
+import { join, resolve } from 'node:path';
+import { BVHLoader } from 'three/examples/jsm/loaders/BVHLoader.js';
 import { ROOT, openSite } from '../e2e/harness.mjs';
-import { runAll, format } from './cases.mjs';
+import { runAll, runParse, format } from './cases.mjs';
+
+const DATA = resolve(process.env.FEWIMU_DATA ?? join(ROOT, '../shared/data'));
+const FILES = {
+  bvh: 'mann_dog_mocap_bvh/D1_001_KAN01_001.bvh',
+  asf: 'hdm05_asf_amc/asf/HDM_bk.asf',
+  amc: 'hdm05_asf_amc/amc/HDM_bk_lieDownFloor_005_120.amc',
+  c3d: 'vicon_nexus_c3d_csv_pair/markers_analogs.c3d',
+};
+const haveData = Object.values(FILES).every((f) => existsSync(join(DATA, f)));
+const files = haveData ? Object.fromEntries(Object.entries(FILES).map(([k, f]) => [k, new Uint8Array(readFileSync(join(DATA, f)))])) : null;
+if (!haveData) console.log(`(no shared data at ${DATA}: the parse benchmarks are skipped; set FEWIMU_DATA)`);
 
 const fewimu = await import(join(ROOT, 'pkg/node.js'));
 const nodeRows = runAll(fewimu, () => performance.now());
 console.log(format(nodeRows, `wasm in Node ${process.version} (median of 15 runs)`));
+if (files) console.log(format(runParse(fewimu, files, BVHLoader, () => performance.now()), `parsing, wasm in Node ${process.version} (median of 9 runs)`));
 
 writeFileSync(
   join(ROOT, 'wasm-tests/bench/index.html'),
   `<!doctype html><link rel="icon" href="data:,"><title>fewimu wasm benchmark</title><pre id="out">running…</pre>
+<script type="importmap">{"imports": {"three": "../../node_modules/three/build/three.module.js"}}</script>
 <script type="module">
 import init, * as fewimu from '../../pkg/fewimu.js';
-import { runAll, format } from './cases.mjs';
+import { BVHLoader } from '../../node_modules/three/examples/jsm/loaders/BVHLoader.js';
+import { runAll, runParse, format } from './cases.mjs';
 await init();
 window.rows = runAll(fewimu, () => performance.now());
+window.runParse = (files) => runParse(fewimu, files, BVHLoader, () => performance.now());
 document.getElementById('out').textContent = format(window.rows, 'wasm in this browser');
 </script>`,
 );
@@ -26,6 +42,14 @@ try {
   await site.page.waitForFunction(() => window.rows, null, { timeout: 300_000 });
   const version = await site.browser.version();
   console.log(format(await site.page.evaluate(() => window.rows), `wasm in headless Chromium ${version} (median of 15 runs)`));
+  if (files) {
+    const b64 = Object.fromEntries(Object.entries(files).map(([k, v]) => [k, Buffer.from(v).toString('base64')]));
+    const rows = await site.page.evaluate((encoded) => {
+      const decoded = Object.fromEntries(Object.entries(encoded).map(([k, v]) => [k, Uint8Array.from(atob(v), (c) => c.charCodeAt(0))]));
+      return window.runParse(decoded);
+    }, b64);
+    console.log(format(rows, `parsing, wasm in headless Chromium ${version} (median of 9 runs)`));
+  }
 } finally {
   await site.close();
 }

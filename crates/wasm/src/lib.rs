@@ -9,8 +9,13 @@
 
 use wasm_bindgen::prelude::*;
 
+mod files;
 mod motion;
 mod skeleton;
+pub use files::{
+    detect_format, read_asf_amc, read_bvh, read_c3d, read_imu, read_trc, write_bvh, write_c3d,
+    JsC3d, JsImu, JsMarkers,
+};
 pub use motion::JsMotion;
 pub use skeleton::{demo_skeleton, demo_walk, JsSkeleton};
 
