@@ -8,6 +8,7 @@ source "$(dirname "${BASH_SOURCE[0]}")/lib.sh"
 cd "$ROOT"
 
 WASM_PACK_VERSION=0.15.1
+CARGO_FUZZ_VERSION=0.13.2
 WB_VERSION="$(pinned_wasm_bindgen)"
 [ -n "$WB_VERSION" ] || die "Cargo.toml does not pin wasm-bindgen as \"=X.Y.Z\""
 
@@ -33,6 +34,19 @@ else
   # Not --locked: one of its locked dependency versions is not served (TOOLCHAIN.md).
   note "compiling from crates.io (4-7 minutes cold)…"
   cargo install wasm-bindgen-cli --version "$WB_VERSION" --force
+fi
+
+step "setup: nightly Rust + cargo-fuzz $CARGO_FUZZ_VERSION (fuzzing the file readers)"
+if rustup run nightly rustc --version >/dev/null 2>&1; then
+  note "nightly: $(rustup run nightly rustc --version)"
+else
+  rustup toolchain install nightly --profile minimal
+fi
+if [ "$(cargo fuzz --version 2>/dev/null)" = "cargo-fuzz $CARGO_FUZZ_VERSION" ]; then
+  note "present"
+else
+  note "compiling from crates.io (about 1-2 minutes cold)…"
+  cargo install cargo-fuzz --version "$CARGO_FUZZ_VERSION" --locked
 fi
 
 step "setup: Chromium and ChromeDriver (Debian packages)"

@@ -4,7 +4,7 @@
 # tests of the built site, and the npm package tests. Every stage runs even if an
 # earlier one failed; the script exits non-zero if any failed.
 #   npm test                 everything (calls scripts/setup.sh first)
-#   scripts/test.sh rust     one stage: setup rust wasm-check wasm-node wasm-browser build e2e pkg
+#   scripts/test.sh rust     one stage: setup rust wasm-check wasm-node wasm-browser build e2e pkg fuzz
 source "$(dirname "${BASH_SOURCE[0]}")/lib.sh"
 cd "$ROOT"
 
@@ -54,12 +54,16 @@ stage_e2e() {
   node --test --test-concurrency=1 wasm-tests/e2e/*.test.mjs
 }
 
+stage_fuzz() {
+  bash scripts/fuzz.sh "${FUZZ_SECONDS:-15}"
+}
+
 stage_pkg() {
   node --test --test-concurrency=1 wasm-tests/pkg/*.test.mjs
 }
 
 stages=("$@")
-[ ${#stages[@]} -gt 0 ] || stages=(setup rust wasm-check wasm-node wasm-browser build e2e pkg)
+[ ${#stages[@]} -gt 0 ] || stages=(setup rust wasm-check wasm-node wasm-browser build e2e pkg fuzz)
 for s in "${stages[@]}"; do
   case "$s" in
     setup) bash scripts/setup.sh || die "setup failed: nothing can be tested" ;;
@@ -70,6 +74,7 @@ for s in "${stages[@]}"; do
     build) run_stage "build npm package + static site" stage_build ;;
     e2e) run_stage "Playwright end-to-end (headless Chromium)" stage_e2e ;;
     pkg) run_stage "npm package in Node, a browser and a bundler" stage_pkg ;;
+    fuzz) run_stage "cargo-fuzz every file reader (${FUZZ_SECONDS:-15} s each)" stage_fuzz ;;
     *) die "unknown stage '$s'" ;;
   esac
 done
