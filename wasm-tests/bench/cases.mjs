@@ -161,7 +161,7 @@ export function format(rows, title) {
  * same run: three.js's BVHLoader (given the text already decoded, which favours it),
  * splitting the same text into lines and tokens (a floor for any JS text parser), and a
  * copy of the bytes (the floor for a binary reader).
- * @param {{bvh: Uint8Array, asf: Uint8Array, amc: Uint8Array, c3d: Uint8Array}} files
+ * @param {{bvh: Uint8Array, asf: Uint8Array, amc: Uint8Array, c3d: Uint8Array, trc: Uint8Array, awinda: Uint8Array}} files
  */
 export function parseCases(fewimu, files, BVHLoader) {
   const bvhText = new TextDecoder().decode(files.bvh);
@@ -184,6 +184,18 @@ export function parseCases(fewimu, files, BVHLoader) {
       bytes: files.amc.length,
       baselines: { 'js split lines+tokens': () => tokens(amcText) },
       fewimu: () => free(fewimu.readAsfAmc(files.asf, files.amc)),
+    },
+    {
+      group: `TRC ${(files.trc.length / 1e6).toFixed(2)} MB (OpenSim, 41 markers)`,
+      bytes: files.trc.length,
+      baselines: { 'js split lines+tokens': () => tokens(new TextDecoder().decode(files.trc)) },
+      fewimu: () => free(fewimu.readTrc(files.trc)),
+    },
+    {
+      group: `Xsens Awinda ${(files.awinda.length / 1e6).toFixed(2)} MB (gaps rebuilt)`,
+      bytes: files.awinda.length,
+      baselines: { 'js split lines+tokens': () => tokens(new TextDecoder().decode(files.awinda)) },
+      fewimu: () => free(fewimu.readImu(files.awinda)),
     },
     {
       group: `C3D ${(files.c3d.length / 1e6).toFixed(2)} MB (Vicon, 51 markers, 38 analog)`,

@@ -12,6 +12,8 @@ const FILES = {
   asf: 'hdm05_asf_amc/asf/HDM_bk.asf',
   amc: 'hdm05_asf_amc/amc/HDM_bk_lieDownFloor_005_120.amc',
   c3d: 'vicon_nexus_c3d_csv_pair/markers_analogs.c3d',
+  trc: 'opensim_trc/gait2354_subject01/subject01_walk1.trc',
+  awinda: 'voisard2023_ipol_gait_imu/GaitData/6-1_lb.txt',
 };
 const haveData = Object.values(FILES).every((f) => existsSync(join(DATA, f)));
 const files = haveData ? Object.fromEntries(Object.entries(FILES).map(([k, f]) => [k, new Uint8Array(readFileSync(join(DATA, f)))])) : null;
