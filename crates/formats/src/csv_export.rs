@@ -15,7 +15,7 @@
 use crate::imu::{ImuRecording, Quantity};
 use crate::imu_text::{CsvChannel, ImuCsvSpec, InputUnit, TimeColumn};
 use crate::markers::MarkerData;
-use crate::trc::text::{self, split, syntax, Lines};
+use crate::text::{self, split, syntax, Lines};
 use crate::{Error, Format, Location, Result};
 use fewimu_kinematics::Motion;
 use std::fmt::Write as _;

@@ -14,6 +14,7 @@ mod error;
 pub mod imu;
 pub mod imu_text;
 pub mod markers;
+mod text;
 pub mod trc;
 
 pub use error::{Error, Format, Location, Result};

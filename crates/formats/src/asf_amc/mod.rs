@@ -33,8 +33,7 @@
 //! either, so a file cut exactly between two frames cannot be told from a shorter take;
 //! a file cut inside a frame is an error naming the missing bones.
 
-mod text;
-pub(crate) use text::{eq_ci, parse_f64, parse_uint, show, strip_comment, Lines, Tokens};
+use crate::text::{eq_ci, parse_decimal, parse_uint, show, strip_comment, Lines, Tokens};
 
 use crate::{Error, Format, Location, Result};
 use fewimu_kinematics::{euler_product, Axis, Channel, Joint, Motion, Skeleton};
@@ -271,7 +270,7 @@ struct AsfLine<'a> {
 impl<'a> AsfLine<'a> {
     fn number(&self, k: usize, what: &str) -> Result<f64> {
         let (col, t) = self.token(k, what)?;
-        parse_f64(t).ok_or_else(|| Error::BadNumber {
+        parse_decimal(t).ok_or_else(|| Error::BadNumber {
             format: Format::Asf,
             at: at(self.line, col),
             text: show(t),
@@ -534,7 +533,7 @@ pub fn read_asf_with(bytes: &[u8], options: &AsfOptions) -> Result<Asf> {
                 if !documentation.is_empty() && !documentation.ends_with('\n') {
                     documentation.push('\n');
                 }
-                documentation.push_str(&String::from_utf8_lossy(text::trim(content)));
+                documentation.push_str(&String::from_utf8_lossy(crate::text::trim(content)));
             }
             Section::Units => match kw.as_slice() {
                 b"mass" => {
@@ -1016,7 +1015,7 @@ fn limit_values(l: &AsfLine<'_>, k: usize, b: &mut BoneDraft) -> Result<()> {
         if s.is_empty() {
             continue;
         }
-        let v = parse_f64(s)
+        let v = parse_decimal(s)
             .filter(|v| !v.is_nan())
             .ok_or_else(|| Error::BadNumber {
                 format: Format::Asf,
@@ -1262,7 +1261,7 @@ pub fn read_amc_with(asf: &Asf, bytes: &[u8], rate_hz: f64) -> Result<Motion> {
                     ),
                 ));
             }
-            let v = match parse_f64(t) {
+            let v = match parse_decimal(t) {
                 Some(v) if v.is_finite() => v,
                 _ => {
                     return Err(Error::BadNumber {
@@ -1392,5 +1391,3 @@ fn a_index(a: Axis) -> usize {
         Axis::Z => 2,
     }
 }
-
-pub(crate) use text::trim as trim_bytes;

@@ -25,7 +25,7 @@
 //!   (hip height ≈ 17, femur ≈ 7.3), i.e. (1/0.45)·0.0254 = 0.056444 m; bvhtoolbox's
 //!   files are centimetres (hip height ≈ 95–98).
 
-use crate::asf_amc::{eq_ci, parse_f64, parse_uint, show, Lines, Tokens};
+use crate::text::{eq_ci, parse_decimal, parse_uint, show, Lines, Tokens};
 use crate::{Error, Format, Location, Result};
 use fewimu_kinematics::{euler_angles, euler_product, Axis, Channel, Joint, Motion, Skeleton};
 use nalgebra::{UnitQuaternion, Vector3};
@@ -204,7 +204,7 @@ pub fn read_with(bytes: &[u8], options: &ReadOptions) -> Result<Bvh> {
                 let mut rest = toks.rest();
                 let brace = rest.ends_with(b"{");
                 if brace {
-                    rest = crate::asf_amc::trim_bytes(&rest[..rest.len() - 1]);
+                    rest = crate::text::trim(&rest[..rest.len() - 1]);
                 }
                 if rest.is_empty() {
                     return Err(err(
@@ -303,7 +303,7 @@ pub fn read_with(bytes: &[u8], options: &ReadOptions) -> Result<Bvh> {
                     let Some((c, t)) = toks.next() else {
                         return Err(err(at(line_no, line.len() + 1), "'OFFSET' needs 3 numbers"));
                     };
-                    *v = parse_f64(t)
+                    *v = parse_decimal(t)
                         .filter(|v| v.is_finite())
                         .ok_or_else(|| bad_number(line_no, c, t, "a finite number"))?;
                 }
@@ -444,7 +444,7 @@ pub fn read_with(bytes: &[u8], options: &ReadOptions) -> Result<Bvh> {
         .filter(|&n| n < (1 << 40))
         .ok_or_else(|| bad_number(frames_line, c, t, "a frame count"))? as usize;
     let (ft_line, c, t) = header_value(&[b"Frame", b"Time:"], "Frame Time:")?;
-    let frame_time_s = parse_f64(t)
+    let frame_time_s = parse_decimal(t)
         .filter(|v| v.is_finite() && *v > 0.0)
         .ok_or_else(|| bad_number(ft_line, c, t, "a frame time > 0 s"))?;
     if channel_count == 0 {
@@ -483,7 +483,7 @@ pub fn read_with(bytes: &[u8], options: &ReadOptions) -> Result<Bvh> {
                     ),
                 ));
             }
-            match parse_f64(t) {
+            match parse_decimal(t) {
                 Some(v) if v.is_finite() => values.push(v),
                 _ => return Err(bad_number(line_no, c, t, "a finite number")),
             }
@@ -563,7 +563,7 @@ pub fn read_with(bytes: &[u8], options: &ReadOptions) -> Result<Bvh> {
 }
 
 fn text_trim(s: &[u8]) -> &[u8] {
-    crate::asf_amc::trim_bytes(s)
+    crate::text::trim(s)
 }
 
 /// A name from the rest of a line: tokens joined by single spaces.

@@ -2,7 +2,7 @@
 
 use super::{rate_from_stamps, Stamps, Timeline};
 use crate::imu::{ImuChannel, ImuRecording, Quantity, G_MPS2};
-use crate::trc::text::{self, split, syntax, trim, unquote, Lines};
+use crate::text::{self, split, syntax, trim, unquote, Lines};
 use crate::{Error, Format, Location, Result};
 
 /// Unit of a column in the file, which decides the conversion to SI.

@@ -3,7 +3,7 @@
 
 use super::{leading_number, rate_from_stamps, Stamps, Timeline};
 use crate::imu::{ImuChannel, ImuRecording, Quantity, G_MPS2};
-use crate::trc::text::{self, shown, split, syntax, trim, Lines};
+use crate::text::{self, shown, split, syntax, trim, Lines};
 use crate::{Error, Format, Location, Result};
 
 const F: Format = Format::Geneactiv;

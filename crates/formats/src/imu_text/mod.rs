@@ -32,7 +32,7 @@ pub use xsens::{
 };
 
 use crate::imu::{Gap, ImuChannel, ImuRecording};
-use crate::trc::text::{self, syntax, trim, Lines};
+use crate::text::{self, syntax, trim, Lines};
 use crate::{Error, Format, Location, Result};
 
 /// Recognises a file from its first bytes: [`Format::Trc`], [`Format::Mot`],

@@ -3,7 +3,7 @@
 
 use super::Timeline;
 use crate::imu::{ImuChannel, ImuRecording, Quantity};
-use crate::trc::text::{self, shown, split, syntax, trim, Lines};
+use crate::text::{self, shown, split, syntax, trim, Lines};
 use crate::{Error, Format, Location, Result};
 use nalgebra::{Matrix3, Quaternion, UnitQuaternion};
 

@@ -35,11 +35,10 @@
 //! ```
 
 pub mod mot;
-pub(crate) mod text;
 
 use crate::markers::MarkerData;
+use crate::text::{self, at, drop_trailing_empty, is_blank, shown, split, syntax, trim, Lines};
 use crate::{Error, Format, Location, Result};
-use text::{at, drop_trailing_empty, is_blank, shown, split, syntax, trim, Lines};
 
 const F: Format = Format::Trc;
 

@@ -12,7 +12,7 @@
 //! # Ok::<(), fewimu_formats::Error>(())
 //! ```
 
-use super::text::{self, drop_trailing_empty, is_blank, shown, split, syntax, trim, Lines};
+use crate::text::{self, drop_trailing_empty, is_blank, shown, split, syntax, trim, Lines};
 use crate::{Error, Format, Location, Result};
 
 const F: Format = Format::Mot;
