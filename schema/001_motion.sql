@@ -1,18 +1,22 @@
--- fewimu motion database — core entities (dissertation §2.1.3, Fig. 2.1).
--- The single source of truth for every engine: the wasm module and the CLI include this
--- file with include_str!, the browser runs it through sql.js.
--- Later migrations (002_…, 003_…) add the sensor-specific <sensor>_file / <sensor>_data
--- pairs, the quadruped entities and the derived entities.
+-- fewimu motion database — core entities shared by the human and the quadruped schema
+-- (dissertation §2.1.3, Fig. 2.1; §2.2.2, Fig. 2.7).
+-- The single source of truth for every engine: the wasm module, the CLI and
+-- fewimu-motiondb include this folder with include_str!, the browser runs it through
+-- sql.js, and fewimu-motiondb rewrites it for PostgreSQL (see README.md, "Dialects").
+-- Indexes live in the *_indexes.sql files so a database can be built without them.
 
--- Controller entity: one row per motion, whatever the sensor.
+-- Controller entity: one row per motion (one take), whatever the sensors. Its recordings
+-- are the <sensor>_file rows that reference it.
 CREATE TABLE IF NOT EXISTS motion (
     id          INTEGER PRIMARY KEY,
     name        TEXT    NOT NULL,
     file_type   TEXT    NOT NULL,            -- 'amc', 'bvh', 'c3d', 'trc', 'xsens', …
     source      TEXT,                        -- 'HDM05', 'CMU', 'recorded', …
+    path        TEXT,                        -- quadruped schema: the take's folder or file
     synthesized BOOLEAN NOT NULL DEFAULT FALSE
 );
 
+-- Human subjects (the quadruped schema's subjects are `animal`, 020_quadruped.sql).
 CREATE TABLE IF NOT EXISTS actors (
     id     INTEGER PRIMARY KEY,
     name   TEXT NOT NULL UNIQUE,
@@ -43,8 +47,3 @@ CREATE TABLE IF NOT EXISTS annotations (
     motion_id  INTEGER NOT NULL REFERENCES motion (id),
     keyword_id INTEGER NOT NULL REFERENCES keywords (id)
 );
-
-CREATE INDEX IF NOT EXISTS actors_motion_motion_idx ON actors_motion (motion_id);
-CREATE INDEX IF NOT EXISTS keywords_parent_idx ON keywords (parent_id);
-CREATE INDEX IF NOT EXISTS annotations_motion_idx ON annotations (motion_id);
-CREATE INDEX IF NOT EXISTS annotations_keyword_idx ON annotations (keyword_id);

@@ -6,7 +6,7 @@ source "$(dirname "${BASH_SOURCE[0]}")/lib.sh"
 cd "$ROOT"
 bash scripts/setup.sh >/dev/null
 step "bench: native (cargo bench)"
-cargo bench --workspace --quiet -- "$@" 2>&1 | grep -vE '^Benchmarking|outliers|^ +[0-9]+ \(|^running 0 tests|^test result|^$' || true
+cargo bench --workspace --bench '*' --quiet -- "$@" 2>&1 | grep -vE '^Benchmarking|outliers|^ +[0-9]+ \(|^running 0 tests|^test result|^$' || true
 node scripts/bench-report.mjs target
 step "bench: wasm (release build of pkg/)"
 bash scripts/build-pkg.sh >/dev/null

@@ -8,7 +8,7 @@
 source "$(dirname "${BASH_SOURCE[0]}")/lib.sh"
 cd "$ROOT"
 
-WASM_CRATES=(-p fewimu-signal -p fewimu-kinematics -p fewimu-formats -p fewimu)
+WASM_CRATES=(-p fewimu-signal -p fewimu-kinematics -p fewimu-formats -p fewimu-motiondb -p fewimu)
 declare -a RESULTS=()
 failed=0
 

@@ -73,8 +73,14 @@ test('the sql.js database is created from schema/ and answers queries', async ()
     }),
   );
   assert.deepEqual(res.statements[0].rows.map((r) => r[0]), ['hop', 'jump', 'run', 'walk']);
-  // Every table of the schema files exists.
-  const schema = ['001_motion.sql'].map((f) => readFileSync(join(ROOT, 'schema', f), 'utf8')).join('\n');
+  // Every table of every schema file exists (the files that create tables, in name order).
+  const { readdirSync } = await import('node:fs');
+  const files = readdirSync(join(ROOT, 'schema')).filter((f) => f.endsWith('.sql')).sort();
+  const schema = files
+    .map((f) => readFileSync(join(ROOT, 'schema', f), 'utf8'))
+    .filter((sql) => /CREATE TABLE IF NOT EXISTS/.test(sql))
+    .join('\n');
+  assert.ok(files.length > 2 && schema.includes('CREATE TABLE IF NOT EXISTS amc_data'), files.join(','));
   const want = [...schema.matchAll(/CREATE TABLE IF NOT EXISTS (\w+)/g)].map((m) => m[1]).sort();
   const tables = await site.page.evaluate(() => window.fewimu.bridge.call('tables'));
   assert.deepEqual(tables.map((t) => t.name).sort(), want);

@@ -23,7 +23,7 @@ export function mountLibrary(root, bridge, info) {
 
   root.append(
     h('div', { class: 'library' },
-      h('aside', {}, h('h2', {}, 'Tables'), tableList, h('div', { class: 'row' }, openBtn, saveBtn), openInput),
+      h('aside', {}, h('h2', {}, 'Database'), h('div', { class: 'row' }, openBtn, saveBtn), openInput, h('h2', {}, 'Tables'), tableList),
       h('div', { class: 'console' }, h('h2', {}, 'SQL'), editor, h('div', { class: 'row' }, runBtn, h('span', { class: 'hint' }, 'Ctrl+Enter runs the query · SQLite ', info.sqliteVersion)), results),
     ),
   );

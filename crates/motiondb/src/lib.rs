@@ -1,0 +1,49 @@
+//! The fewimu motion database (dissertation chapter 2): the schema of `schema/` applied
+//! to SQLite or PostgreSQL, an SQL-engine trait the rest of the mapping is written
+//! against, and the hierarchical keyword vocabulary.
+//!
+//! - [`Engine`]: execute a batch, execute or query with bound parameters, rows as typed
+//!   [`Value`]s, transactions ([`transaction`]). SQL given to an engine is written in the
+//!   SQLite dialect with `?1`, `?2`, … placeholders; the SQL of this crate is portable to
+//!   PostgreSQL 15 apart from those placeholders.
+//! - [`SqliteEngine`] (feature `native`): rusqlite with a bundled SQLite. In the browser,
+//!   the wasm crate implements [`Engine`] over sql.js.
+//! - [`apply_schema`] / [`schema_sql`]: every file of `schema/` in name order, with or
+//!   without the index files ([`Indexes`]), in either [`Dialect`]; [`to_dialect`] is the
+//!   one place where the SQLite text becomes PostgreSQL.
+//! - [`insert_keyword`], [`descendants`], [`ancestors`]: the keyword hierarchy.
+//!
+//! The crate does no file I/O: the schema is compiled in with `include_str!`.
+//!
+//! ```
+//! # #[cfg(feature = "native")] {
+//! use fewimu_motiondb::{apply_schema, descendants, insert_keyword, Indexes, SqliteEngine};
+//! let mut db = SqliteEngine::open_in_memory()?;
+//! apply_schema(&mut db, Indexes::With)?;
+//! insert_keyword(&mut db, "jumping jack", Some("sports"))?;
+//! let under_sports: Vec<String> =
+//!     descendants(&mut db, "sports")?.into_iter().map(|k| k.keyword).collect();
+//! assert!(under_sports.contains(&"jumping jack".to_owned()));
+//! # }
+//! # Ok::<(), fewimu_motiondb::Error>(())
+//! ```
+
+mod dialect;
+mod engine;
+mod error;
+mod keywords;
+mod schema;
+#[cfg(feature = "native")]
+mod sqlite;
+mod value;
+
+pub use dialect::{to_dialect, Dialect};
+pub use engine::{transaction, Engine};
+pub use error::{Error, Result};
+pub use keywords::{ancestors, descendants, insert_keyword, keyword_id, Keyword};
+pub use schema::{
+    apply_indexes, apply_schema, schema_sql, FileKind, Indexes, SchemaFile, SCHEMA_FILES,
+};
+#[cfg(feature = "native")]
+pub use sqlite::SqliteEngine;
+pub use value::{FromValue, Rows, Value};

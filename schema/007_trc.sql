@@ -1,0 +1,21 @@
+-- TRC marker trajectories (quadruped Table 2.6: trc_file, trc_data, markers; also the
+-- OpenSim human files). Markers are the table of 004_c3d.sql.
+CREATE TABLE IF NOT EXISTS trc_file (
+    id          INTEGER PRIMARY KEY,
+    motion_id   INTEGER NOT NULL REFERENCES motion (id),
+    path        TEXT    NOT NULL,
+    frame_count INTEGER NOT NULL CHECK (frame_count >= 0),
+    frame_rate  REAL    NOT NULL CHECK (frame_rate > 0),   -- Hz (DataRate)
+    sync_frame  INTEGER,
+    first_frame INTEGER,                     -- the file's Frame# of its first row
+    units       TEXT                         -- Units as declared by the file
+);
+
+-- Positions in metres (the importer converts from `units`); missing points are absent rows.
+CREATE TABLE IF NOT EXISTS trc_data (
+    file_id   INTEGER NOT NULL REFERENCES trc_file (id),
+    frame     INTEGER NOT NULL CHECK (frame >= 0),
+    marker_id INTEGER NOT NULL REFERENCES markers (id),
+    x_m REAL, y_m REAL, z_m REAL,
+    PRIMARY KEY (file_id, frame, marker_id)
+) WITHOUT ROWID;
