@@ -7,22 +7,7 @@ use nalgebra::{Matrix4, Translation3};
 use std::hint::black_box;
 
 fn demo_motion(frames: usize, rate: f64) -> Motion {
-    let s = demo::skeleton();
-    let (mut t, mut r) = (Vec::new(), Vec::new());
-    for f in 0..frames {
-        let (root, rot) = demo::walk_pose(&s, f as f64 / rate);
-        for (j, joint) in s.joints().iter().enumerate() {
-            let p = if j == 0 {
-                root
-            } else {
-                joint.offset_in_parent_m
-            };
-            t.extend([p.x as f32, p.y as f32, p.z as f32]);
-            let c = rot[j].quaternion();
-            r.extend([c.i as f32, c.j as f32, c.k as f32, c.w as f32]);
-        }
-    }
-    Motion::new(s, rate, t, r).expect("valid demo motion")
+    demo::walk_motion(frames, rate).expect("valid demo motion")
 }
 
 fn fk_matrices(m: &Motion) -> Vec<f32> {

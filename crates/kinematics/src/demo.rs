@@ -1,7 +1,7 @@
 //! The built-in demo: a 21-joint human skeleton (y up, facing +z, metres) and a
 //! procedural walk, so the app shows a moving figure before any data is loaded.
 
-use crate::{Joint, Result, Skeleton};
+use crate::{Joint, Motion, Result, Skeleton};
 use nalgebra::{UnitQuaternion, Vector3};
 use std::f64::consts::TAU;
 
@@ -74,17 +74,33 @@ pub fn walk_pose(skeleton: &Skeleton, t_s: f64) -> (Vector3<f64>, Vec<UnitQuater
     (root, rot)
 }
 
+/// `frames` frames of the demo walk at `rate_hz` as a [`Motion`] (local transforms).
+pub fn walk_motion(frames: usize, rate_hz: f64) -> Result<Motion> {
+    let s = skeleton();
+    let (mut t, mut r) = (
+        Vec::with_capacity(frames * s.len() * 3),
+        Vec::with_capacity(frames * s.len() * 4),
+    );
+    for f in 0..frames {
+        let (root, rot) = walk_pose(&s, f as f64 / rate_hz);
+        for (j, joint) in s.joints().iter().enumerate() {
+            let p = if j == 0 {
+                root
+            } else {
+                joint.offset_in_parent_m
+            };
+            t.extend([p.x as f32, p.y as f32, p.z as f32]);
+            let c = rot[j].quaternion();
+            r.extend([c.i as f32, c.j as f32, c.k as f32, c.w as f32]);
+        }
+    }
+    Motion::new(s, rate_hz, t, r)
+}
+
 /// `frames` frames of the demo walk at `rate_hz`, as global joint positions
 /// (`frames × joints × 3`, metres, `f32`).
 pub fn walk_positions(frames: usize, rate_hz: f64) -> Result<Vec<f32>> {
-    let s = skeleton();
-    let mut out = Vec::with_capacity(frames * s.len() * 3);
-    for f in 0..frames {
-        let (root, rot) = walk_pose(&s, f as f64 / rate_hz);
-        s.forward_kinematics(root, &rot)?
-            .push_positions_f32(&mut out);
-    }
-    Ok(out)
+    Ok(walk_motion(frames, rate_hz)?.joint_positions())
 }
 
 #[cfg(test)]

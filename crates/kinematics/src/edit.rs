@@ -163,22 +163,7 @@ mod tests {
     use crate::{demo, Joint};
 
     fn demo_motion(rate: f64, frames: usize) -> Motion {
-        let s = demo::skeleton();
-        let (mut t, mut r) = (Vec::new(), Vec::new());
-        for f in 0..frames {
-            let (root, rot) = demo::walk_pose(&s, f as f64 / rate);
-            for (j, joint) in s.joints().iter().enumerate() {
-                let p = if j == 0 {
-                    root
-                } else {
-                    joint.offset_in_parent_m
-                };
-                t.extend([p.x as f32, p.y as f32, p.z as f32]);
-                let c = rot[j].quaternion();
-                r.extend([c.i as f32, c.j as f32, c.k as f32, c.w as f32]);
-            }
-        }
-        Motion::new(s, rate, t, r).unwrap()
+        demo::walk_motion(frames, rate).unwrap()
     }
 
     #[test]

@@ -115,25 +115,10 @@ mod tests {
 
     #[test]
     fn the_demo_walk_alternates_stance_and_swing() {
-        let s = demo::skeleton();
         let rate = 100.0;
         let frames = 300;
-        let mut t = Vec::new();
-        let mut r = Vec::new();
-        for f in 0..frames {
-            let (root, rot) = demo::walk_pose(&s, f as f64 / rate);
-            for (j, joint) in s.joints().iter().enumerate() {
-                let p = if j == 0 {
-                    root
-                } else {
-                    joint.offset_in_parent_m
-                };
-                t.extend([p.x as f32, p.y as f32, p.z as f32]);
-                let c = rot[j].quaternion();
-                r.extend([c.i as f32, c.j as f32, c.k as f32, c.w as f32]);
-            }
-        }
-        let m = Motion::new(s.clone(), rate, t, r).unwrap();
+        let m = demo::walk_motion(frames, rate).unwrap();
+        let s = m.skeleton.clone();
         // The demo's feet slide (it is procedural, the root moves at constant speed), so
         // only height decides here.
         let params = ContactParams {
