@@ -9,7 +9,8 @@ CREATE TABLE IF NOT EXISTS amc_file (
     path        TEXT    NOT NULL,
     frame_count INTEGER NOT NULL CHECK (frame_count >= 0),
     frame_rate  REAL    NOT NULL CHECK (frame_rate > 0),   -- Hz
-    sync_frame  INTEGER                                   -- frame that aligns with the other sensors
+    sync_frame  INTEGER,                                  -- frame that aligns with the other sensors
+    angle_unit  TEXT CHECK (angle_unit IN ('deg', 'rad'))  -- the AMC's :DEGREES / :RADIANS (NULL: the ASF's)
 );
 
 -- Keyed by (file_id, frame, joint_id) and clustered on that key in SQLite

@@ -9,7 +9,8 @@ CREATE TABLE IF NOT EXISTS bvh_file (
     path        TEXT    NOT NULL,
     frame_count INTEGER NOT NULL CHECK (frame_count >= 0),
     frame_rate  REAL    NOT NULL CHECK (frame_rate > 0),   -- Hz (1 / Frame Time)
-    sync_frame  INTEGER
+    sync_frame  INTEGER,
+    length_unit_m REAL CHECK (length_unit_m > 0)          -- metres per file length unit read at import (NULL: cm)
 );
 
 CREATE TABLE IF NOT EXISTS bvh_data (

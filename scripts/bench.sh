@@ -16,3 +16,5 @@ bash scripts/build-pkg.sh >/dev/null
 node wasm-tests/bench/run.mjs
 step "bench: the motion database in sql.js (Node, headless Chromium)"
 node wasm-tests/bench/db.mjs
+step "bench: the motion player (Node)"
+node wasm-tests/bench/player.mjs

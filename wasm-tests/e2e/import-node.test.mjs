@@ -121,3 +121,45 @@ test('loadFrames and motionTensor read takes into Float32Arrays', { skip: !haveD
   assert.throws(() => fewimu.motionTensor(db, '{"actors": []}'), /motionTensor: spec.classes/);
   db.close();
 });
+
+test('loadSkeletalTake gives the motion of the file it was imported from', { skip: !haveData && 'no shared data (set FEWIMU_DATA)' }, async () => {
+  const fewimu = await import(join(ROOT, 'pkg/node.js'));
+  const SQL = await initSqlJs();
+  const rel = ['hdm05_asf_amc/asf/HDM_bd.asf', 'hdm05_asf_amc/amc/HDM_bd_throwBasketball_001_120.amc', 'bvh_misc_bvhtoolbox/test_mocapbank.bvh'];
+  const bytes = rel.map((p) => new Uint8Array(readFileSync(join(DATA, p))));
+  const db = new SQL.Database();
+  db.exec(fewimu.schemaSql());
+  const s = JSON.parse(fewimu.importFiles(db, rel, bytes, '{}'));
+  assert.deepEqual(s.errors, []);
+  const close = (a, b, tol, what) => {
+    assert.equal(a.length, b.length, `${what}: lengths`);
+    let worst = 0;
+    for (let i = 0; i < a.length; i++) worst = Math.max(worst, Math.abs(a[i] - b[i]));
+    assert.ok(worst < tol, `${what}: differs by ${worst}`);
+  };
+  // AMC: against readAsfAmc of the same bytes (joint order may differ: compare by name).
+  const [amcId] = db.exec('SELECT id FROM amc_file')[0].values[0];
+  const stored = fewimu.loadSkeletalTake(db, 'amc_file', amcId);
+  const file = fewimu.readAsfAmc(bytes[0], bytes[1], 120);
+  assert.equal(stored.frames, file.frames);
+  assert.equal(stored.rateHz, 120);
+  const [ps, pf] = [stored.jointPositions(), file.jointPositions()];
+  const [ns, nf] = [stored.names, file.names];
+  const order = nf.map((n) => ns.indexOf(n));
+  assert.ok(order.every((k) => k >= 0), 'same joint names');
+  const picked = new Float32Array(pf.length);
+  for (let f = 0; f < file.frames; f++) order.forEach((k, j) => picked.set(ps.subarray((f * ns.length + k) * 3, (f * ns.length + k) * 3 + 3), (f * nf.length + j) * 3));
+  close(picked, pf, 5e-4, 'AMC joint positions');
+  // BVH, and the BVH export reads back to the same positions.
+  const [bvhId] = db.exec('SELECT id FROM bvh_file')[0].values[0];
+  const bvh = fewimu.loadSkeletalTake(db, 'bvh_file', bvhId);
+  close(bvh.jointPositions(), fewimu.readBvh(bytes[2]).jointPositions(), 5e-4, 'BVH joint positions');
+  const text = fewimu.writeBvh(stored);
+  assert.match(text, /^HIERARCHY\n/);
+  close(fewimu.readBvh(new TextEncoder().encode(text)).jointPositions(), ps, 1e-3, 'AMC → BVH → positions');
+  assert.throws(() => fewimu.loadSkeletalTake(db, 'amc_file', 999), /loadSkeletalTake: amc_file 999: no such take/);
+  assert.throws(() => fewimu.loadSkeletalTake(db, 'c3d_file', 1), /loadSkeletalTake: no skeletal take in table 'c3d_file'/);
+  assert.throws(() => fewimu.loadSkeletalTake(db, 'amc_file', 1.5), /loadSkeletalTake: fileId must be a whole number/);
+  for (const m of [stored, file, bvh]) m.free();
+  db.close();
+});

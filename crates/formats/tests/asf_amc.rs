@@ -135,6 +135,49 @@ fn lf_and_crlf_give_identical_motions_and_the_crlf_skeleton_reads() {
     assert_ne!(a12.bones[1].length_m, a02.bones[1].length_m);
 }
 
+/// `amc_motion` of the values as written gives back the reader's motion, bit for bit,
+/// for every shared AMC file; values that are not whole frames are refused.
+#[test]
+fn amc_motion_of_the_written_values_is_the_read_motion() {
+    let Some(dir) = common::data_dir() else {
+        return;
+    };
+    let amcs =
+        glob(&dir, "hdm05_asf_amc", "amc")
+            .into_iter()
+            .chain(glob(&dir, "cmu_asf_amc", "amc"));
+    let mut checked = 0;
+    for amc in amcs {
+        let asf = asf_amc::read_asf(&common::read(&dir, &asf_for(&amc))).unwrap();
+        let (motion, raw) =
+            asf_amc::read_amc_values(&asf, &common::read(&dir, &amc), 120.0).unwrap();
+        let again = asf_amc::amc_motion(&asf, &raw, 120.0).unwrap();
+        assert_eq!(again, motion, "{amc}");
+        checked += 1;
+        if checked == 1 {
+            let mut short = raw.clone();
+            short.values.pop();
+            let e = asf_amc::amc_motion(&asf, &short, 120.0)
+                .unwrap_err()
+                .to_string();
+            assert!(e.contains("not whole frames"), "{e}");
+            let mut wide = raw.clone();
+            wide.per_frame += 1;
+            let e = asf_amc::amc_motion(&asf, &wide, 120.0)
+                .unwrap_err()
+                .to_string();
+            assert!(e.contains("values per frame"), "{e}");
+            let mut nan = raw.clone();
+            nan.values[raw.per_frame * 3 + 1] = f64::NAN;
+            let e = asf_amc::amc_motion(&asf, &nan, 120.0)
+                .unwrap_err()
+                .to_string();
+            assert!(e.contains("frame 4"), "{e}");
+        }
+    }
+    assert!(checked > 40, "only {checked} AMC files");
+}
+
 /// The distance between each joint and its parent after FK stays at the ASF bone length
 /// × unit factor in every frame of every file.
 #[test]

@@ -1,13 +1,14 @@
 //! Bulk insert and bulk retrieval of `amc_data`-shaped rows (criterion), each against a
 //! baseline in the same run: insert through `Engine::insert_rows` vs a hand-written
-//! rusqlite loop binding plain numbers; retrieval from the `frame_blob` vs from the rows.
+//! rusqlite loop binding plain numbers; retrieval from the `frame_blob` vs from the rows;
+//! a skeletal take read back as a `Motion` (the player's load) vs reading its blob alone.
 
 #![allow(missing_docs, clippy::unwrap_used)]
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
 use fewimu_motiondb::{
-    apply_schema, frames_from_rows, load_frames, put_frame_blob, Engine, Indexes, SqliteEngine,
-    Value,
+    apply_schema, frames_from_rows, load_frames, put_frame_blob, skeletal_take, Engine, Indexes,
+    SqliteEngine, Value,
 };
 
 const JOINTS: usize = 30;
@@ -142,5 +143,43 @@ fn retrieve(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, insert, retrieve);
+/// The player's load of one take: skeleton rows → ASF → `Motion` (+ forward kinematics),
+/// against the baseline of reading the take's frame blob alone.
+fn skeletal(c: &mut Criterion) {
+    let mut db = SqliteEngine::open_in_memory().expect("db");
+    apply_schema(&mut db, Indexes::With).expect("schema");
+    fewimu_motiondb::demo::build_demo(&mut db, "2026-01-01T00:00:00Z").expect("demo");
+    let rows = db
+        .query(
+            "SELECT id, frame_count FROM amc_file ORDER BY frame_count DESC LIMIT 1",
+            &[],
+        )
+        .unwrap();
+    let (id, frames): (i64, i64) = (rows.get(0, 0).unwrap(), rows.get(0, 1).unwrap());
+    let mut g = c.benchmark_group("skeletal_take");
+    g.throughput(Throughput::Elements(frames as u64));
+    g.bench_function("baseline_frame_blob", |b| {
+        b.iter(|| load_frames(&mut db, "amc_file", id).unwrap().data.len())
+    });
+    g.bench_function("motion", |b| {
+        b.iter(|| {
+            skeletal_take(&mut db, "amc_file", id)
+                .unwrap()
+                .motion
+                .frames()
+        })
+    });
+    g.bench_function("motion_and_forward_kinematics", |b| {
+        b.iter(|| {
+            skeletal_take(&mut db, "amc_file", id)
+                .unwrap()
+                .motion
+                .forward_kinematics()
+                .len()
+        })
+    });
+    g.finish();
+}
+
+criterion_group!(benches, insert, retrieve, skeletal);
 criterion_main!(benches);

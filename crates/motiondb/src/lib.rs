@@ -36,6 +36,7 @@ mod frames;
 pub mod import;
 mod keywords;
 mod physics;
+mod playback;
 #[cfg(feature = "postgres")]
 mod postgres;
 mod queries;
@@ -53,6 +54,7 @@ pub use frames::{
     FRAME_TABLES,
 };
 pub use keywords::{ancestors, descendants, insert_keyword, keyword_id, Keyword};
+pub use playback::{skeletal_take, StoredTake, SKELETAL_TABLES};
 #[cfg(feature = "postgres")]
 pub use postgres::PgEngine;
 pub use queries::{

@@ -436,3 +436,24 @@ pub fn motion_tensor_js(db: &SqlJsDatabase, spec_json: &str) -> Result<js_sys::O
         .map_err(|e| fail(message(&e)))?;
     Ok(out)
 }
+
+/// Loads a skeletal take (`fileTable`: `amc_file` or `bvh_file`; `fileId` its id) from a
+/// sql.js database as a [`crate::motion::JsMotion`]: the stored skeleton rows and values
+/// (frame blob, else rows) become local transforms again, ready for `forwardKinematics`.
+#[wasm_bindgen(js_name = loadSkeletalTake)]
+pub fn load_skeletal_take_js(
+    db: &SqlJsDatabase,
+    file_table: &str,
+    file_id: f64,
+) -> Result<crate::motion::JsMotion, JsError> {
+    if !(file_id.is_finite() && file_id.fract() == 0.0) {
+        return Err(js_error(
+            "loadSkeletalTake",
+            format!("fileId must be a whole number, got {file_id}"),
+        ));
+    }
+    let mut engine = SqlJsEngine::new(db);
+    fewimu_motiondb::skeletal_take(&mut engine, file_table, file_id as i64)
+        .map(|t| crate::motion::JsMotion(t.motion))
+        .map_err(|e| js_error("loadSkeletalTake", e))
+}

@@ -16,6 +16,7 @@ export function mountLibrary(root, bridge, info) {
   const database = mountDatabase({ bridge, info, onChanged: (out) => changed(out) });
   // Anything that changed the database reports {tables?, database?}.
   function changed(out) {
+    if (out?.tables || out?.database) window.dispatchEvent(new CustomEvent('fewimu:database'));
     if (out?.tables) showTables(out.tables);
     if (out?.database) database.show(out.database);
     if (out?.reopened) query.reset();
@@ -36,6 +37,7 @@ export function mountLibrary(root, bridge, info) {
     results: query.results,
     /** After the worker was restarted (a cancelled query): the reopened database. */
     restarted(next) {
+      window.dispatchEvent(new CustomEvent('fewimu:database'));
       showTables(next.tables);
       database.show(next.database);
     },

@@ -158,7 +158,8 @@ export function mountQuery({ bridge, info, onChanged }) {
 
   function renderRun(out) {
     const one = out.statements.length === 1;
-    const parts = out.statements.map((st) => renderStatement(one ? { ...st, ms: out.ms } : st, !one));
+    // The values bound to the first statement go with it (for "Play in viewer").
+    const parts = out.statements.map((st, i) => renderStatement({ ...st, ms: one ? out.ms : st.ms, params: i === 0 ? out.bound?.params : undefined }, !one));
     const changes = out.changes ? `${out.changes.toLocaleString('en')} row(s) changed` : out.schemaChanged ? 'schema changed' : 'nothing changed';
     const saved = out.changed ? (out.database.warning ? ` · ${out.database.warning}` : ` · saved in this browser (${out.database.storage})`) : '';
     parts.push(h('p', { class: 'hint summary-line' }, `${out.statements.length} statement(s) · ${changes}${saved} · ${out.ms.toFixed(1)} ms`, boundNote(out.bound)));
@@ -186,6 +187,21 @@ export function mountQuery({ bridge, info, onChanged }) {
       };
       prev.addEventListener('click', go(Math.max(0, page.offset - PAGE_SIZE)));
       next.addEventListener('click', go(page.offset + PAGE_SIZE));
+      // A result with motion ids can be played: the whole statement runs again in the
+      // worker to collect them (not just this page).
+      const playable = st.columns.includes('motion_id') || st.columns.includes('id');
+      const playBtn = playable && page.rowCount ? h('button', { type: 'button', class: 'pager play-result', title: 'Load the motions of this result into the viewer' }, 'Play in viewer') : null;
+      playBtn?.addEventListener('click', async () => {
+        playBtn.disabled = true;
+        try {
+          const { ids, total, limit } = await bridge.call('motionIdsOf', { sql: st.sql, params: st.params });
+          window.dispatchEvent(new CustomEvent('fewimu:play', { detail: { ids, total, limit } }));
+        } catch (err) {
+          box.append(h('p', { class: 'error', role: 'alert' }, err.message));
+        } finally {
+          playBtn.disabled = false;
+        }
+      });
       const range = page.rowCount ? `rows ${first.toLocaleString('en')}–${last.toLocaleString('en')} of ${page.rowCount.toLocaleString('en')}` : 'no rows';
       const head = h('div', { class: 'result-head' },
         several ? h('span', { class: 'hint' }, `line ${st.line}`) : null,
@@ -193,6 +209,7 @@ export function mountQuery({ bridge, info, onChanged }) {
         page.ms !== undefined ? h('span', { class: 'hint' }, `${page.ms.toFixed(1)} ms`) : null,
         canPage ? prev : null,
         canPage ? next : null,
+        playBtn,
         !canPage && page.truncated ? h('span', { class: 'hint' }, 'the statement changed the database, so other pages are not fetched (it would run again)') : null,
       );
       box.replaceChildren(head, h('div', { class: 'table-wrap' }, table(st.columns, page.rows)));

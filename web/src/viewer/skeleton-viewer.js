@@ -1,8 +1,13 @@
-// A three.js view of skeletons. It knows nothing about wasm or SQL: it takes flat typed
-// arrays (frames × joints × 3 positions, metres, y up) and parent indices, and draws
-// joints and bones as instanced meshes. The render loop allocates nothing per frame.
+// A three.js view of motions. It knows nothing about wasm or SQL: each motion arrives as
+// flat typed arrays — joints as frames × joints × 7 (position in metres, y up, and the
+// global quaternion x, y, z, w, the Rust forward kinematics' layout) or × 3 (positions
+// only), parent indices and names; markers as frames × markers × 3 — and is drawn with
+// instanced meshes (joints, bones, markers, sensor glyphs). Several motions play on one
+// clock (seconds), each at its own rate and sync frame, overlaid or side by side. The
+// render loop allocates nothing per frame.
 import * as THREE from 'three';
 import { OrbitControls } from 'three/addons/controls/OrbitControls.js';
+import { frameAt, glyphFrame, markerFrame, poseFrame, scratch } from './pose.js';
 
 export const PALETTE = {
   background: 0x16202c,
@@ -10,12 +15,21 @@ export const PALETTE = {
   reconstruction: 0x3a7be0,
   baseline: 0x3aa655,
   joint: 0xf2f2f2,
+  glyph: 0xff9f1a,
 };
+
+/** Colours for motions beyond the comparison preset (distinct, readable on the floor). */
+export const DISTINCT = [0xe0453a, 0x3a7be0, 0x3aa655, 0xd98e04, 0x9b59d0, 0x17a2b8, 0xe83e8c, 0x8c6d46];
+/** The dissertation figures' comparison palette: ground truth, reconstruction, baseline. */
+export const COMPARISON = [PALETTE.groundTruth, PALETTE.reconstruction, PALETTE.baseline];
 
 const BONE_RADIUS_M = 0.022;
 const JOINT_RADIUS_M = 0.032;
-const Y_AXIS = new THREE.Vector3(0, 1, 0);
+const MARKER_RADIUS_M = 0.014;
+const GLYPH_SIZE_M = [0.09, 0.06, 0.035];
 const GROUND_SIZE_M = 200;
+const SIDE_BY_SIDE_M = 1.4;
+const FRAME_SAMPLES = 2048;
 
 /** One 1 m × 1 m grid cell, repeated over the floor. */
 function gridTexture() {
@@ -35,49 +49,95 @@ function gridTexture() {
   return texture;
 }
 
+/** A bone: unit length along +y, base at the parent joint. */
+function cylinder(segments) {
+  return new THREE.CylinderGeometry(BONE_RADIUS_M, BONE_RADIUS_M, 1, segments, 1, segments < 8).translate(0, 0.5, 0);
+}
+
+function instanced(geometry, material, count) {
+  const mesh = new THREE.InstancedMesh(geometry, material, Math.max(count, 1));
+  mesh.count = count;
+  mesh.castShadow = true;
+  mesh.frustumCulled = false;
+  mesh.instanceMatrix.setUsage(THREE.DynamicDrawUsage);
+  return mesh;
+}
+
+/**
+ * @typedef {{
+ *   name?: string, color?: number,
+ *   parents?: Int32Array, names?: string[], fk?: Float32Array, positions?: Float32Array,
+ *   frames?: number, rateHz?: number, syncFrame?: number,
+ *   markers?: {labels: string[], positions: Float32Array, frames: number, rateHz: number, syncFrame?: number},
+ *   imus?: {joint: string, label: string}[],
+ * }} MotionInput
+ */
+
 export class SkeletonViewer {
   /** @param {HTMLElement} container */
   constructor(container) {
     this.container = container;
-    this.motion = null;
+    /** @type {any[]} */
+    this.entries = [];
     this.playing = true;
+    this.loop = true;
     this.follow = true;
     this.speed = 1;
+    this.layout = 'overlay';
     this.timeS = 0;
+    this.startS = 0;
+    this.endS = 0;
     this.lastNowMs = null;
     this.frame = 0;
-    this.onFrame = null;
+    /** Called with the clock time whenever the shown frame changes. */
+    this.onTime = null;
+    /** Called with (label, clientX, clientY) over a marker or sensor, (null) elsewhere. */
+    this.onHover = null;
+    /** Called when playback reaches the end without loop. */
+    this.onEnded = null;
     this.contextLost = false;
+    this.frameMs = new Float64Array(FRAME_SAMPLES);
+    /** Main-thread time of each tick (clock, instance matrices, draw calls), ms. */
+    this.workMs = new Float64Array(FRAME_SAMPLES);
+    this.frameCount = 0;
 
     this.renderer = new THREE.WebGLRenderer({ antialias: true, powerPreference: 'high-performance' });
     this.renderer.setPixelRatio(Math.min(window.devicePixelRatio || 1, 2));
     this.renderer.shadowMap.enabled = true;
     this.renderer.shadowMap.type = THREE.PCFShadowMap;
     this.canvas = this.renderer.domElement;
-    this.canvas.setAttribute('aria-label', '3D skeleton view');
+    this.canvas.setAttribute('aria-label', '3D motion view');
     container.append(this.canvas);
 
     this.scene = new THREE.Scene();
     // On the scene, not the renderer: it is re-applied every frame, so it survives a
     // lost and restored WebGL context.
     this.scene.background = new THREE.Color(PALETTE.background);
-    this.scene.fog = new THREE.Fog(PALETTE.background, 12, 30);
-    this.camera = new THREE.PerspectiveCamera(40, 1, 0.05, 100);
+    this.scene.fog = new THREE.Fog(PALETTE.background, 14, 34);
+    this.camera = new THREE.PerspectiveCamera(40, 1, 0.05, 120);
     this.controls = new OrbitControls(this.camera, this.canvas);
     this.controls.enableDamping = true;
     this.#buildStage();
-    this.resetView();
+    this.quality = 'high';
+    this.qualityMode = 'auto';
+    this.autoFrom = 0;
 
-    this.#tmp = {
-      a: new THREE.Vector3(),
-      b: new THREE.Vector3(),
-      dir: new THREE.Vector3(),
-      q: new THREE.Quaternion(),
-      s: new THREE.Vector3(),
-      m: new THREE.Matrix4(),
-      root: new THREE.Vector3(),
-      delta: new THREE.Vector3(),
+    this.#t = scratch();
+    this.#centre = new THREE.Vector3();
+    this.#delta = new THREE.Vector3();
+    this.#box = new THREE.Box3();
+    this.#pointer = new THREE.Vector2();
+    this.#raycaster = new THREE.Raycaster();
+    this.#shared = {
+      // Per quality level: software rasterisers pay for every triangle of every instance.
+      joint: { high: new THREE.SphereGeometry(JOINT_RADIUS_M, 14, 10), low: new THREE.SphereGeometry(JOINT_RADIUS_M, 8, 5) },
+      bone: { high: cylinder(12), low: cylinder(6) },
+      marker: new THREE.SphereGeometry(MARKER_RADIUS_M, 10, 8),
+      glyph: new THREE.BoxGeometry(...GLYPH_SIZE_M),
+      jointMaterial: new THREE.MeshStandardMaterial({ color: PALETTE.joint, roughness: 0.5 }),
+      glyphMaterial: new THREE.MeshStandardMaterial({ color: PALETTE.glyph, roughness: 0.4, emissive: 0x332200 }),
     };
+    this.resetView();
 
     this.resizeObserver = new ResizeObserver(() => this.resize());
     this.resizeObserver.observe(container);
@@ -89,164 +149,464 @@ export class SkeletonViewer {
     this.canvas.addEventListener('webglcontextrestored', () => {
       this.contextLost = false;
       container.dataset.context = 'ok';
-      this.#applyFrame(this.frame);
+      this.lastNowMs = null;
+      this.#applyTime(true);
     });
+    this.canvas.addEventListener('pointermove', (e) => this.#hover(e));
+    this.canvas.addEventListener('pointerleave', () => this.onHover?.(null));
     this.resize();
     this.renderer.setAnimationLoop((now) => this.#tick(now));
   }
 
-  #tmp;
+  #t;
+  #centre;
+  #delta;
+  #box;
+  #pointer;
+  #raycaster;
+  #shared;
 
   #buildStage() {
     this.scene.add(new THREE.HemisphereLight(0xdfe8f5, 0x2a3340, 1.6));
     const sun = new THREE.DirectionalLight(0xffffff, 2.2);
     sun.position.set(3, 6, 2);
     sun.castShadow = true;
-    sun.shadow.mapSize.set(1024, 1024);
-    Object.assign(sun.shadow.camera, { left: -3, right: 3, top: 3, bottom: -3, near: 0.5, far: 20 });
+    sun.shadow.mapSize.set(2048, 2048);
+    sun.shadow.bias = -0.0004;
+    sun.shadow.normalBias = 0.01;
+    Object.assign(sun.shadow.camera, { left: -4, right: 4, top: 4, bottom: -4, near: 0.5, far: 24 });
     this.sun = sun;
     this.scene.add(sun, sun.target);
     // The floor: a 1 m grid drawn into a texture on a shadow-receiving plane (long
     // GL_LINES crossing behind the camera are dropped by some rasterisers).
-    const ground = new THREE.Mesh(
-      new THREE.PlaneGeometry(GROUND_SIZE_M, GROUND_SIZE_M),
-      new THREE.MeshStandardMaterial({ map: gridTexture(), roughness: 1, metalness: 0 }),
-    );
-    ground.material.map.repeat.set(GROUND_SIZE_M, GROUND_SIZE_M);
+    const map = gridTexture();
+    map.repeat.set(GROUND_SIZE_M, GROUND_SIZE_M);
+    this.floorMaterials = {
+      high: new THREE.MeshStandardMaterial({ map, roughness: 1, metalness: 0 }),
+      low: new THREE.MeshLambertMaterial({ map }),
+    };
+    const ground = new THREE.Mesh(new THREE.PlaneGeometry(GROUND_SIZE_M, GROUND_SIZE_M), this.floorMaterials.high);
     ground.rotation.x = -Math.PI / 2;
     ground.receiveShadow = true;
+    this.ground = ground;
     this.scene.add(ground);
   }
 
   /**
-   * @param {{parents: Int32Array, names?: string[], positions: Float32Array, frames: number, rateHz: number, color?: number, name?: string}} motion
+   * Rendering quality: 'high' (physically based floor, anisotropic grid, soft 2048²
+   * shadows, the display's pixel ratio up to 2) or 'low' (coarser joint and bone
+   * meshes, Lambert floor, plain
+   * filtering, hard 1024² shadows, half the pixels in each direction) for software WebGL and slow
+   * GPUs; 'auto' starts high and drops to low when 6 of the last 8 frame intervals of
+   * playback were over 40 ms.
    */
+  setQuality(level) {
+    this.qualityMode = ['high', 'low', 'auto'].includes(level) ? level : 'auto';
+    this.#setLevel(this.qualityMode === 'low' ? 'low' : 'high');
+    this.autoFrom = this.frameCount;
+  }
+
+  #setLevel(level) {
+    if (this.quality === level) return;
+    this.quality = level;
+    const low = level === 'low';
+    this.ground.material = this.floorMaterials[level];
+    this.ground.material.map.anisotropy = low ? 1 : 8;
+    this.ground.material.map.needsUpdate = true;
+    this.renderer.shadowMap.type = low ? THREE.BasicShadowMap : THREE.PCFShadowMap;
+    const size = low ? 1024 : 2048;
+    if (this.sun.shadow.mapSize.x !== size) {
+      this.sun.shadow.mapSize.set(size, size);
+      this.sun.shadow.map?.dispose();
+      this.sun.shadow.map = null;
+    }
+    this.renderer.shadowMap.needsUpdate = true;
+    for (const e of this.entries) {
+      if (!e.skeleton) continue;
+      e.skeleton.jointMesh.geometry = this.#shared.joint[level];
+      e.skeleton.boneMesh.geometry = this.#shared.bone[level];
+    }
+    this.resize();
+    this.container.dataset.quality = level;
+  }
+
+  /** One motion (the single-motion form of setMotions). @param {MotionInput} motion */
   setMotion(motion) {
-    const joints = motion.parents.length;
-    if (motion.positions.length !== motion.frames * joints * 3) {
-      throw new Error(`viewer: ${motion.positions.length} position values do not make ${motion.frames} frames of ${joints} joints`);
+    this.setMotions([motion]);
+  }
+
+  /**
+   * Replaces the motions on stage.
+   * @param {MotionInput[]} motions
+   */
+  setMotions(motions) {
+    const built = motions.map((m, i) => this.#build(m, i));
+    this.#clear();
+    this.entries = built;
+    for (const e of built) for (const mesh of e.meshes) this.scene.add(mesh);
+    let start = Infinity;
+    let end = -Infinity;
+    for (const e of built) {
+      for (const take of [e.skeleton, e.markers]) {
+        if (!take) continue;
+        start = Math.min(start, -take.syncFrame / take.rateHz);
+        end = Math.max(end, (take.frames - 1 - take.syncFrame) / take.rateHz);
+      }
     }
-    this.#clearMotion();
-    const bones = [];
-    for (let j = 0; j < joints; j++) if (motion.parents[j] >= 0) bones.push(j);
-    const color = motion.color ?? PALETTE.groundTruth;
-    const jointMesh = new THREE.InstancedMesh(
-      new THREE.SphereGeometry(JOINT_RADIUS_M, 16, 12),
-      new THREE.MeshStandardMaterial({ color: PALETTE.joint, roughness: 0.5 }),
-      joints,
-    );
-    const boneGeometry = new THREE.CylinderGeometry(BONE_RADIUS_M, BONE_RADIUS_M, 1, 12);
-    boneGeometry.translate(0, 0.5, 0); // base at the parent joint, unit length along +y
-    const boneMesh = new THREE.InstancedMesh(boneGeometry, new THREE.MeshStandardMaterial({ color, roughness: 0.45 }), bones.length);
-    for (const mesh of [jointMesh, boneMesh]) {
-      mesh.castShadow = true;
-      mesh.frustumCulled = false;
-      mesh.instanceMatrix.setUsage(THREE.DynamicDrawUsage);
-      this.scene.add(mesh);
-    }
-    this.motion = { ...motion, joints, bones: Int32Array.from(bones), jointMesh, boneMesh };
-    this.timeS = 0;
-    this.#applyFrame(0);
+    this.startS = Number.isFinite(start) ? start : 0;
+    this.endS = Number.isFinite(end) ? end : 0;
+    this.timeS = this.startS;
+    this.#applyLayout();
+    this.#applyTime(true);
     this.resetView();
   }
 
-  #clearMotion() {
-    if (!this.motion) return;
-    for (const mesh of [this.motion.jointMesh, this.motion.boneMesh]) {
-      this.scene.remove(mesh);
-      mesh.geometry.dispose();
-      mesh.material.dispose();
-      mesh.dispose();
+  /** Checks one motion's arrays and builds its meshes (nothing is added yet). */
+  #build(m, index) {
+    const name = m.name ?? `motion ${index + 1}`;
+    const fail = (what) => {
+      throw new Error(`viewer: ${name}: ${what}`);
+    };
+    const color = m.color ?? DISTINCT[index % DISTINCT.length];
+    const entry = { name, color, index, meshes: [], offset: new THREE.Vector3(), skeleton: null, markers: null, glyphs: null };
+    const data = m.fk ?? m.positions;
+    if (data) {
+      const joints = m.parents?.length ?? 0;
+      const stride = m.fk ? 7 : 3;
+      if (!joints) fail('a skeleton needs parent indices');
+      if (!(m.frames > 0) || !(m.rateHz > 0)) fail(`frames (${m.frames}) and rateHz (${m.rateHz}) must be > 0`);
+      if (data.length !== m.frames * joints * stride) fail(`${data.length} values do not make ${m.frames} frames of ${joints} joints × ${stride}`);
+      const bones = [];
+      for (let j = 0; j < joints; j++) {
+        const p = m.parents[j];
+        if (p >= j) fail(`joint ${j} has parent ${p}: parents must come before their children`);
+        if (p >= 0) bones.push(j);
+      }
+      const boneMesh = instanced(this.#shared.bone[this.quality], new THREE.MeshStandardMaterial({ color, roughness: 0.45 }), bones.length);
+      const jointMesh = instanced(this.#shared.joint[this.quality], this.#shared.jointMaterial, joints);
+      entry.skeleton = { data, stride, joints, parents: Int32Array.from(m.parents), names: m.names ?? [], bones: Int32Array.from(bones), frames: m.frames, rateHz: m.rateHz, syncFrame: m.syncFrame ?? 0, jointMesh, boneMesh, frame: -1 };
+      entry.meshes.push(boneMesh, jointMesh);
+      const placed = (m.imus ?? []).map((s) => ({ ...s, j: entry.skeleton.names.indexOf(s.joint) })).filter((s) => s.j >= 0);
+      if (placed.length) {
+        const glyphMesh = instanced(this.#shared.glyph, this.#shared.glyphMaterial, placed.length);
+        entry.glyphs = { joints: Int32Array.from(placed.map((s) => s.j)), labels: placed.map((s) => `${s.label} (on ${s.joint})`), mesh: glyphMesh };
+        glyphMesh.userData.labels = entry.glyphs.labels;
+        entry.meshes.push(glyphMesh);
+      }
     }
-    this.motion = null;
+    if (m.markers) {
+      const k = m.markers;
+      const count = k.labels.length;
+      if (!(k.frames > 0) || !(k.rateHz > 0)) fail(`markers: frames (${k.frames}) and rateHz (${k.rateHz}) must be > 0`);
+      if (k.positions.length !== k.frames * count * 3) fail(`markers: ${k.positions.length} values do not make ${k.frames} frames of ${count} markers × 3`);
+      const tint = new THREE.Color(color).lerp(new THREE.Color(0xffffff), 0.55);
+      const mesh = instanced(this.#shared.marker, new THREE.MeshStandardMaterial({ color: tint, roughness: 0.3, emissive: tint.clone().multiplyScalar(0.25) }), count);
+      mesh.userData.labels = k.labels;
+      entry.markers = { positions: k.positions, labels: k.labels, count, frames: k.frames, rateHz: k.rateHz, syncFrame: k.syncFrame ?? 0, mesh, frame: -1 };
+      entry.meshes.push(mesh);
+    }
+    if (!entry.skeleton && !entry.markers) fail('neither a skeleton nor markers');
+    return entry;
   }
 
-  get frameCount() {
-    return this.motion?.frames ?? 0;
+  #clear() {
+    for (const e of this.entries) {
+      for (const mesh of e.meshes) {
+        this.scene.remove(mesh);
+        if (mesh.material !== this.#shared.jointMaterial && mesh.material !== this.#shared.glyphMaterial) mesh.material.dispose();
+        mesh.dispose();
+      }
+    }
+    this.entries = [];
   }
 
-  setFrame(frame) {
-    if (!this.motion) return;
-    const f = ((Math.round(frame) % this.motion.frames) + this.motion.frames) % this.motion.frames;
-    this.timeS = f / this.motion.rateHz;
-    this.#applyFrame(f);
+  /** The first motion's skeleton (joints count and frames), for tests and readouts. */
+  get motion() {
+    const s = this.entries[0]?.skeleton;
+    return s ? { joints: s.joints, frames: s.frames, rateHz: s.rateHz, names: s.names } : null;
   }
 
-  #applyFrame(f) {
-    const m = this.motion;
-    if (!m) return;
-    this.frame = f;
-    const t = this.#tmp;
-    const p = m.positions;
-    const base = f * m.joints * 3;
-    t.s.set(1, 1, 1);
-    t.q.identity();
-    for (let j = 0; j < m.joints; j++) {
-      t.a.set(p[base + 3 * j], p[base + 3 * j + 1], p[base + 3 * j + 2]);
-      t.m.compose(t.a, t.q, t.s);
-      m.jointMesh.setMatrixAt(j, t.m);
+  get durationS() {
+    return this.endS - this.startS;
+  }
+
+  /** The finest frame step among the loaded takes, seconds. */
+  get stepS() {
+    let rate = 0;
+    for (const e of this.entries) rate = Math.max(rate, e.skeleton?.rateHz ?? 0, e.markers?.rateHz ?? 0);
+    return rate ? 1 / rate : 1 / 60;
+  }
+
+  setLayout(layout) {
+    this.layout = layout === 'side' ? 'side' : 'overlay';
+    this.#applyLayout();
+    this.#applyTime(true);
+    this.resetView();
+  }
+
+  #applyLayout() {
+    const n = this.entries.length;
+    this.entries.forEach((e, i) => e.offset.set(this.layout === 'side' ? (i - (n - 1) / 2) * SIDE_BY_SIDE_M : 0, 0, 0));
+  }
+
+  /** Sets a motion's colour (its bones, and the tint of its markers). */
+  setColor(index, color) {
+    const e = this.entries[index];
+    if (!e) return;
+    e.color = color;
+    e.skeleton?.boneMesh.material.color.set(color);
+    e.markers?.mesh.material.color.set(new THREE.Color(color).lerp(new THREE.Color(0xffffff), 0.55));
+  }
+
+  /** Moves the clock to `timeS` seconds (clamped to the loaded takes). */
+  seek(timeS) {
+    this.timeS = Math.min(Math.max(timeS, this.startS), this.endS);
+    this.#applyTime(false);
+  }
+
+  /** Steps `n` frames of the take with the finest rate (negative: backwards), landing
+   * exactly on a frame of that take. */
+  step(n) {
+    let take = null;
+    for (const e of this.entries) for (const t of [e.skeleton, e.markers]) if (t && (!take || t.rateHz > take.rateHz)) take = t;
+    if (!take) return;
+    const f = frameAt(this.timeS, take.rateHz, take.syncFrame, take.frames) + n;
+    this.seek((Math.min(Math.max(f, 0), take.frames - 1) - take.syncFrame) / take.rateHz);
+  }
+
+  /** Shows frame `f` of the first motion (wrapping), for callers that count frames. */
+  setFrame(f) {
+    const take = this.entries[0]?.skeleton ?? this.entries[0]?.markers;
+    if (!take) return;
+    const k = ((Math.round(f) % take.frames) + take.frames) % take.frames;
+    this.seek((k - take.syncFrame) / take.rateHz);
+  }
+
+  #applyTime(force) {
+    const t = this.#t;
+    let changed = force;
+    for (const e of this.entries) {
+      const s = e.skeleton;
+      if (s) {
+        const f = frameAt(this.timeS, s.rateHz, s.syncFrame, s.frames);
+        if (force || f !== s.frame) {
+          s.frame = f;
+          poseFrame(s.data, s.stride, f, s.parents, s.bones, e.offset, s.jointMesh.instanceMatrix.array, s.boneMesh.instanceMatrix.array, t);
+          s.jointMesh.instanceMatrix.needsUpdate = true;
+          s.boneMesh.instanceMatrix.needsUpdate = true;
+          if (e.glyphs) {
+            glyphFrame(s.data, s.stride, f, s.joints, e.glyphs.joints, e.offset, e.glyphs.mesh.instanceMatrix.array, t);
+            e.glyphs.mesh.instanceMatrix.needsUpdate = true;
+          }
+          changed = true;
+        }
+      }
+      const k = e.markers;
+      if (k) {
+        const f = frameAt(this.timeS, k.rateHz, k.syncFrame, k.frames);
+        if (force || f !== k.frame) {
+          k.frame = f;
+          markerFrame(k.positions, f, k.count, e.offset, k.mesh.instanceMatrix.array, t);
+          k.mesh.instanceMatrix.needsUpdate = true;
+          changed = true;
+        }
+      }
     }
-    for (let i = 0; i < m.bones.length; i++) {
-      const j = m.bones[i];
-      const parent = m.parents[j];
-      t.a.set(p[base + 3 * parent], p[base + 3 * parent + 1], p[base + 3 * parent + 2]);
-      t.b.set(p[base + 3 * j], p[base + 3 * j + 1], p[base + 3 * j + 2]);
-      t.dir.subVectors(t.b, t.a);
-      const length = t.dir.length();
-      if (length > 1e-9) t.dir.divideScalar(length);
-      else t.dir.copy(Y_AXIS);
-      t.q.setFromUnitVectors(Y_AXIS, t.dir);
-      t.s.set(1, Math.max(length, 1e-6), 1);
-      t.m.compose(t.a, t.q, t.s);
-      m.boneMesh.setMatrixAt(i, t.m);
+    if (!changed) return;
+    const first = this.entries[0];
+    this.frame = first ? (first.skeleton ?? first.markers).frame : 0;
+    this.#followRoots();
+    this.onTime?.(this.timeS);
+  }
+
+  /** Mean root position (x, z) of the figures on stage, into #centre; false if none. */
+  #rootCentre() {
+    let n = 0;
+    this.#centre.set(0, 0, 0);
+    for (const e of this.entries) {
+      const s = e.skeleton;
+      if (s) {
+        const k = s.frame * s.joints * s.stride;
+        if (!Number.isFinite(s.data[k] + s.data[k + 2])) continue;
+        this.#centre.x += s.data[k] + e.offset.x;
+        this.#centre.z += s.data[k + 2] + e.offset.z;
+        n++;
+      } else if (e.markers) {
+        const m = e.markers;
+        const base = m.frame * m.count * 3;
+        for (let i = 0; i < m.count; i++) {
+          const x = m.positions[base + 3 * i];
+          const z = m.positions[base + 3 * i + 2];
+          if (!Number.isFinite(x + z)) continue;
+          this.#centre.x += (x + e.offset.x) / m.count;
+          this.#centre.z += (z + e.offset.z) / m.count;
+        }
+        n++;
+      }
     }
-    m.jointMesh.instanceMatrix.needsUpdate = true;
-    m.boneMesh.instanceMatrix.needsUpdate = true;
-    // Root (joint 0) drives the follow camera and the shadow.
-    t.root.set(p[base], 0, p[base + 2]);
+    if (!n) return false;
+    this.#centre.x /= n;
+    this.#centre.z /= n;
+    return true;
+  }
+
+  #followRoots() {
+    if (!this.#rootCentre()) return;
     if (this.follow) {
-      t.delta.subVectors(t.root, this.controls.target).setY(0);
-      this.controls.target.add(t.delta);
-      this.camera.position.add(t.delta);
+      this.#delta.subVectors(this.#centre, this.controls.target).setY(0);
+      this.controls.target.add(this.#delta);
+      this.camera.position.add(this.#delta);
     }
-    this.sun.position.set(t.root.x + 3, 6, t.root.z + 2);
-    this.sun.target.position.copy(t.root);
-    this.onFrame?.(f);
+    this.sun.position.set(this.#centre.x + 3, 7, this.#centre.z + 2);
+    this.sun.target.position.copy(this.#centre);
   }
 
   #tick(nowMs) {
     if (this.contextLost) return;
+    const startMs = performance.now();
+    if (this.lastNowMs !== null) {
+      this.frameMs[this.frameCount % FRAME_SAMPLES] = nowMs - this.lastNowMs;
+      this.frameCount++;
+    }
     const dtS = this.lastNowMs === null ? 0 : Math.min((nowMs - this.lastNowMs) / 1000, 0.25);
     this.lastNowMs = nowMs;
-    const m = this.motion;
-    if (m && this.playing) {
-      this.timeS = (this.timeS + dtS * this.speed) % (m.frames / m.rateHz);
-      const f = Math.min(Math.floor(this.timeS * m.rateHz), m.frames - 1);
-      if (f !== this.frame) this.#applyFrame(f);
+    if (this.entries.length && this.playing && this.endS > this.startS) {
+      let t = this.timeS + dtS * this.speed;
+      if (t > this.endS) {
+        if (this.loop) t = this.startS + ((t - this.startS) % (this.endS - this.startS + this.stepS));
+        else {
+          t = this.endS;
+          this.playing = false;
+          this.onEnded?.();
+        }
+      }
+      if (t > this.endS) t = this.endS;
+      this.timeS = t;
+      this.#applyTime(false);
+    }
+    // 'auto' quality: drop to low when 6 of the last 8 frame intervals of playback were
+    // over 40 ms (a dropped frame or a load does not count; no allocation).
+    if (this.qualityMode === 'auto' && this.quality === 'high' && this.playing && this.frameCount - this.autoFrom >= 8) {
+      let slow = 0;
+      for (let i = 1; i <= 8; i++) if (this.frameMs[(this.frameCount - i) % FRAME_SAMPLES] > 40) slow++;
+      if (slow >= 6) this.#setLevel('low');
     }
     this.controls.update();
     this.renderer.render(this.scene, this.camera);
+    this.workMs[this.frameCount % FRAME_SAMPLES] = performance.now() - startMs;
   }
 
+  /** requestAnimationFrame intervals since `sinceCount` (default: all kept) — p50, p95,
+   * max, ms — and the main thread's share of each frame (`workP50`, `workP95`). */
+  frameStats(sinceCount = 0) {
+    const n = Math.min(this.frameCount - sinceCount, FRAME_SAMPLES, this.frameCount);
+    if (n <= 0) return { frames: 0, p50: NaN, p95: NaN, max: NaN, workP50: NaN, workP95: NaN };
+    const pick = (ring) => {
+      const samples = new Float64Array(n);
+      for (let i = 0; i < n; i++) samples[i] = ring[(this.frameCount - n + i) % FRAME_SAMPLES];
+      return samples.sort();
+    };
+    const q = (samples, p) => samples[Math.min(n - 1, Math.floor(p * n))];
+    const frame = pick(this.frameMs);
+    const work = pick(this.workMs);
+    return { frames: n, p50: q(frame, 0.5), p95: q(frame, 0.95), max: frame[n - 1], workP50: q(work, 0.5), workP95: q(work, 0.95) };
+  }
+
+  /**
+   * Frames everything on stage: the whole of every take (sampled every few frames), or,
+   * when following the roots, the current place with room for the largest pose.
+   */
   resetView() {
-    const target = this.motion ? this.#tmp.root : new THREE.Vector3(0, 0, 0);
-    this.controls.target.set(target.x, 0.9, target.z);
-    this.camera.position.set(target.x + 3.2, 1.8, target.z + 3.6);
+    const all = this.#box.makeEmpty();
+    const pose = new THREE.Box3();
+    const v = this.#t.a;
+    let reach = 0; // largest half-diagonal of a single frame's box
+    const add = (x, y, z) => {
+      if (!Number.isFinite(x + y + z)) return;
+      v.set(x, y, z);
+      all.expandByPoint(v);
+      pose.expandByPoint(v);
+    };
+    for (const e of this.entries) {
+      for (const take of [e.skeleton, e.markers]) {
+        if (!take) continue;
+        const count = take === e.skeleton ? take.joints : take.count;
+        const stride = take === e.skeleton ? take.stride : 3;
+        const data = take === e.skeleton ? take.data : take.positions;
+        const every = Math.max(1, Math.floor(take.frames / 48));
+        for (let f = 0; f < take.frames; f += every) {
+          pose.makeEmpty();
+          for (let j = 0; j < count; j++) {
+            const k = (f * count + j) * stride;
+            add(data[k] + e.offset.x, data[k + 1], data[k + 2] + e.offset.z);
+          }
+          if (!pose.isEmpty()) reach = Math.max(reach, pose.getSize(this.#delta).length() / 2);
+        }
+      }
+    }
+    if (all.isEmpty()) all.set(new THREE.Vector3(-0.4, 0, -0.4), new THREE.Vector3(0.4, 1.8, 0.4));
+    all.expandByPoint(v.set(all.min.x, 0, all.min.z)); // keep the floor in view
+    const centre = all.getCenter(new THREE.Vector3());
+    let radius = all.getSize(new THREE.Vector3()).length() / 2;
+    if (this.follow && this.#rootCentre()) {
+      // Around the figures now; wide enough for the largest pose and the side-by-side row.
+      const spread = this.layout === 'side' ? ((this.entries.length - 1) * SIDE_BY_SIDE_M) / 2 : 0;
+      radius = Math.max(reach, 0.5) + spread;
+      centre.set(this.#centre.x, Math.max(reach, 0.9) * 0.9, this.#centre.z);
+    }
+    radius = Math.max(radius, 0.9);
+    // Fit the sphere in the narrower of the two fields of view, with a margin.
+    const vFov = THREE.MathUtils.degToRad(this.camera.fov / 2);
+    const hFov = Math.atan(Math.tan(vFov) * this.camera.aspect);
+    const distance = (radius / Math.sin(Math.min(vFov, hFov))) * 1.1;
+    const dir = new THREE.Vector3(0.62, 0.32, 0.72).normalize();
+    this.controls.target.copy(centre);
+    this.camera.position.copy(centre).addScaledVector(dir, distance);
+    this.camera.far = Math.max(120, distance * 4);
+    this.camera.updateProjectionMatrix();
     this.controls.update();
   }
 
   resize() {
     const w = Math.max(1, this.container.clientWidth);
     const h = Math.max(1, this.container.clientHeight);
-    this.renderer.setPixelRatio(Math.min(window.devicePixelRatio || 1, 2));
+    const dpr = window.devicePixelRatio || 1;
+    this.renderer.setPixelRatio(this.quality === 'low' ? Math.min(dpr, 1) * 0.5 : Math.min(dpr, 2));
     this.renderer.setSize(w, h, true);
     this.camera.aspect = w / h;
     this.camera.updateProjectionMatrix();
   }
 
+  #hover(event) {
+    if (!this.onHover) return;
+    const targets = [];
+    for (const e of this.entries) {
+      if (e.markers) targets.push(e.markers.mesh);
+      if (e.glyphs) targets.push(e.glyphs.mesh);
+    }
+    if (!targets.length) return;
+    // The instances moved since the last look: the raycaster's first test is against
+    // the bounding sphere, so it must be the current one.
+    for (const mesh of targets) mesh.computeBoundingSphere();
+    const r = this.canvas.getBoundingClientRect();
+    this.#pointer.set(((event.clientX - r.left) / r.width) * 2 - 1, -((event.clientY - r.top) / r.height) * 2 + 1);
+    this.#raycaster.setFromCamera(this.#pointer, this.camera);
+    const hit = this.#raycaster.intersectObjects(targets, false)[0];
+    const label = hit ? hit.object.userData.labels?.[hit.instanceId] : null;
+    this.onHover(label ?? null, event.clientX, event.clientY);
+  }
+
+  /** The view as a PNG (rendered now, so the drawing buffer holds the frame). */
+  pngBlob() {
+    this.renderer.render(this.scene, this.camera);
+    return new Promise((resolve, reject) => this.canvas.toBlob((b) => (b ? resolve(b) : reject(new Error('the canvas gave no PNG'))), 'image/png'));
+  }
+
   /** Renders once and counts pixels: how many differ from the background, and how many
-   * carry the bone colour (for tests and for a quick health check in the console). */
-  pixelStats() {
+   * carry the first motion's bone colour (for tests and a quick health check). With a
+   * `region` ({x, y, width, height} in drawing-buffer pixels from the top left) only that
+   * part counts; `keep: true` also returns the pixels. */
+  pixelStats({ keep = false } = {}) {
     this.renderer.render(this.scene, this.camera);
     const gl = this.renderer.getContext();
     const w = gl.drawingBufferWidth;
@@ -256,7 +616,8 @@ export class SkeletonViewer {
     // Compare in sRGB bytes, as the canvas stores them (THREE.Color holds linear values).
     const bgHex = PALETTE.background;
     const [br, bgG, bb] = [(bgHex >> 16) & 255, (bgHex >> 8) & 255, bgHex & 255];
-    const bone = this.motion?.boneMesh.material.color.getRGB(new THREE.Color(), THREE.SRGBColorSpace) ?? new THREE.Color(PALETTE.groundTruth);
+    const first = this.entries[0]?.skeleton?.boneMesh.material.color;
+    const bone = (first ?? new THREE.Color(PALETTE.groundTruth)).getRGB(new THREE.Color(), THREE.SRGBColorSpace);
     // Lit bones keep the hue of their colour: its dominant channel stays ahead of the
     // other two by a margin.
     const boneRgb = [bone.r, bone.g, bone.b];
@@ -268,13 +629,14 @@ export class SkeletonViewer {
       if (Math.abs(px[i] - br) + Math.abs(px[i + 1] - bgG) + Math.abs(px[i + 2] - bb) > 24) nonBackground++;
       if (px[i + main] > px[i + o1] + 40 && px[i + main] > px[i + o2] + 40) boneLike++;
     }
-    return { width: w, height: h, nonBackground, boneLike };
+    return { width: w, height: h, nonBackground, boneLike, pixels: keep ? px : undefined };
   }
 
   dispose() {
     this.renderer.setAnimationLoop(null);
     this.resizeObserver.disconnect();
-    this.#clearMotion();
+    this.#clear();
+    for (const v of Object.values(this.#shared)) for (const x of v.dispose ? [v] : Object.values(v)) x.dispose();
     this.controls.dispose();
     this.renderer.dispose();
     this.canvas.remove();

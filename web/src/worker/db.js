@@ -410,7 +410,7 @@ export function savedQueries() {
 
 /** The statement and values to run: a saved query's values bound by the wasm module
  * (`bindSavedQuery` checks and converts them), or the text with the values given. */
-function bound({ sql, params, saved }) {
+export function bound({ sql, params, saved }) {
   if (saved) {
     if (typeof fewimu.bindSavedQuery !== 'function') throw new Error('this build has no saved queries');
     const b = JSON.parse(fewimu.bindSavedQuery(saved.name, JSON.stringify(saved.values ?? {})));

@@ -10,6 +10,7 @@ import fewimuWasmUrl from 'fewimu/fewimu_bg.wasm?url';
 import initSqlJs from 'sql.js';
 import sqlWasmUrl from 'sql.js/dist/sql-wasm-browser.wasm?url';
 import * as database from './db.js';
+import * as player from './player.js';
 import { compileWasm } from './wasm-loader.js';
 
 /** @type {{SQL: any} | null} */
@@ -131,6 +132,33 @@ const actions = {
   async importFiles(payload, ctx) {
     await ready();
     return database.importFiles(payload, ctx);
+  },
+
+  async playerOptions() {
+    await ready();
+    return player.searchOptions(database.currentDb());
+  },
+
+  async searchMotions(payload) {
+    await ready();
+    return player.searchMotions(database.currentDb(), payload);
+  },
+
+  async motionIdsOf(payload) {
+    await ready();
+    return player.motionIdsOf(database.currentDb(), database.bound(payload));
+  },
+
+  /** payload: {motionIds}; the typed arrays of every motion are transferred. */
+  async loadMotions(payload) {
+    await ready();
+    const { motions, buffers } = player.loadMotions(database.currentDb(), fewimu, payload);
+    return new Transfer({ motions }, buffers);
+  },
+
+  async exportBvh(payload) {
+    await ready();
+    return player.exportBvh(database.currentDb(), fewimu, payload);
   },
 
   async demoWalk({ frames = 600, rateHz = 60 } = {}) {

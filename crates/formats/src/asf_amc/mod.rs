@@ -1092,6 +1092,74 @@ pub fn read_amc_values(asf: &Asf, bytes: &[u8], rate_hz: f64) -> Result<(Motion,
     Ok((motion, raw))
 }
 
+/// The motion of AMC values as written (the inverse of [`read_amc_values`]'s second
+/// result): `raw.values` holds `frames × raw.per_frame` numbers in file units, laid out
+/// as [`AmcValues`] says. This is how a take stored in the motion database's `amc_data`
+/// becomes a [`Motion`] again without an AMC file.
+pub fn amc_motion(asf: &Asf, raw: &AmcValues, rate_hz: f64) -> Result<Motion> {
+    let per_frame = asf.root.order.len() + asf.bones.iter().map(|b| b.dof.len()).sum::<usize>();
+    if raw.per_frame != per_frame {
+        return Err(amc_err(
+            Location::File,
+            format!(
+                "{} values per frame given, the ASF's root order and bone dofs need {per_frame}",
+                raw.per_frame
+            ),
+        ));
+    }
+    if per_frame == 0 || raw.values.len() % per_frame != 0 {
+        return Err(amc_err(
+            Location::File,
+            format!(
+                "{} values are not whole frames of {per_frame}",
+                raw.values.len()
+            ),
+        ));
+    }
+    let frames = raw.values.len() / per_frame;
+    let angle_scale = if raw.degrees {
+        std::f64::consts::PI / 180.0
+    } else {
+        1.0
+    };
+    let mpu = asf.units.metres_per_unit;
+    // Scale of each value in a frame: angle unit for rotations, metres per unit otherwise.
+    let mut scales = Vec::with_capacity(per_frame);
+    for channels in std::iter::once(&asf.root.order).chain(asf.bones.iter().map(|b| &b.dof)) {
+        scales.extend(channels.iter().map(|c| match c {
+            Channel::Rotation(_) => angle_scale,
+            _ => mpu,
+        }));
+    }
+    let n = asf.skeleton.len();
+    let mut rest_t = Vec::with_capacity(3 * n);
+    for j in asf.skeleton.joints() {
+        let o = j.offset_in_parent_m;
+        rest_t.extend_from_slice(&[o.x as f32, o.y as f32, o.z as f32]);
+    }
+    let mut translations = Vec::with_capacity(frames * n * 3);
+    let mut rotations = Vec::with_capacity(frames * n * 4);
+    let mut values = vec![0.0f64; per_frame];
+    for (f, row) in raw.values.chunks_exact(per_frame).enumerate() {
+        for ((v, &x), s) in values.iter_mut().zip(row).zip(&scales) {
+            if !x.is_finite() {
+                return Err(amc_err(
+                    Location::Frame(f + 1),
+                    format!("value {x} is not a finite number"),
+                ));
+            }
+            *v = x * s;
+        }
+        pose(asf, &values, &rest_t, &mut translations, &mut rotations);
+    }
+    Motion::new(asf.skeleton.clone(), rate_hz, translations, rotations).map_err(|source| {
+        Error::Kinematics {
+            format: Format::Amc,
+            source,
+        }
+    })
+}
+
 fn read_amc_impl(
     asf: &Asf,
     bytes: &[u8],

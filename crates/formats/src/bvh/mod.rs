@@ -508,7 +508,58 @@ pub fn read_with(bytes: &[u8], options: &ReadOptions) -> Result<Bvh> {
         });
     }
 
-    // To the model.
+    let motion = motion_from_values(joints, &nodes, &values, 1.0 / frame_time_s, unit)?;
+    Ok(Bvh {
+        motion,
+        joints: nodes,
+        frame_time_s,
+        channel_count,
+        values,
+    })
+}
+
+/// The motion of BVH channel values as written (degrees, file length units): `joints`
+/// are the hierarchy's joints (rest offsets in metres), `nodes` their channels, parallel
+/// to `joints`, and `values` `frames × channels` numbers, each node's channels from its
+/// `first_channel`. [`read_with`] ends here, and so does a take stored in the motion
+/// database's `bvh_data`.
+pub fn motion_from_values(
+    joints: Vec<Joint>,
+    nodes: &[BvhJoint],
+    values: &[f64],
+    rate_hz: f64,
+    length_unit_m: f64,
+) -> Result<Motion> {
+    let unit = length_unit_m;
+    if nodes.len() != joints.len() {
+        return Err(err(
+            Location::File,
+            format!("{} channel lists for {} joints", nodes.len(), joints.len()),
+        ));
+    }
+    let channel_count: usize = nodes.iter().map(|n| n.channels.len()).sum();
+    if let Some(n) = nodes
+        .iter()
+        .find(|n| n.first_channel + n.channels.len() > channel_count)
+    {
+        return Err(err(
+            Location::File,
+            format!(
+                "joint '{}' has channels past the {channel_count} of a frame",
+                n.name
+            ),
+        ));
+    }
+    if channel_count == 0 || values.len() % channel_count != 0 {
+        return Err(err(
+            Location::File,
+            format!(
+                "{} values are not whole frames of {channel_count} channels",
+                values.len()
+            ),
+        ));
+    }
+    let frames = values.len() / channel_count;
     let n = joints.len();
     let deg = std::f64::consts::PI / 180.0;
     let mut translations = Vec::with_capacity(frames * n * 3);
@@ -517,7 +568,7 @@ pub fn read_with(bytes: &[u8], options: &ReadOptions) -> Result<Bvh> {
     let mut angles: Vec<f64> = Vec::with_capacity(8);
     for f in 0..frames {
         let row = &values[f * channel_count..(f + 1) * channel_count];
-        for (j, node) in joints.iter().zip(&nodes) {
+        for (j, node) in joints.iter().zip(nodes) {
             let mut t = j.offset_in_parent_m;
             axes.clear();
             angles.clear();
@@ -546,19 +597,9 @@ pub fn read_with(bytes: &[u8], options: &ReadOptions) -> Result<Bvh> {
         format: Format::Bvh,
         source,
     })?;
-    let motion =
-        Motion::new(skeleton, 1.0 / frame_time_s, translations, rotations).map_err(|source| {
-            Error::Kinematics {
-                format: Format::Bvh,
-                source,
-            }
-        })?;
-    Ok(Bvh {
-        motion,
-        joints: nodes,
-        frame_time_s,
-        channel_count,
-        values,
+    Motion::new(skeleton, rate_hz, translations, rotations).map_err(|source| Error::Kinematics {
+        format: Format::Bvh,
+        source,
     })
 }
 

@@ -789,6 +789,9 @@ fn import_amc<E: Engine + ?Sized>(
         &file.path,
         frames,
         rate,
+        Unit::Angle {
+            degrees: raw.degrees,
+        },
     )?;
     // Slots: root, then each bone with dofs; value offsets into a frame's values.
     let mut slots: Vec<JointSlot> = Vec::new();
@@ -833,6 +836,14 @@ fn import_amc<E: Engine + ?Sized>(
     Ok((motion_id, "amc_file", file_id))
 }
 
+/// How a skeletal take's values are to be read back: an AMC's angle unit, a BVH's length
+/// unit.
+#[derive(Clone, Copy)]
+enum Unit {
+    Angle { degrees: bool },
+    LengthM(f64),
+}
+
 /// The `<format>_file` row of a skeletal take (AMC, BVH); returns its id.
 #[allow(clippy::too_many_arguments)]
 fn skeletal_file<E: Engine + ?Sized>(
@@ -844,10 +855,18 @@ fn skeletal_file<E: Engine + ?Sized>(
     path: &str,
     frames: usize,
     rate_hz: f64,
+    unit: Unit,
 ) -> Result<i64> {
+    let (column, value) = match unit {
+        Unit::Angle { degrees } => (
+            "angle_unit",
+            Value::from(if degrees { "deg" } else { "rad" }),
+        ),
+        Unit::LengthM(m) => ("length_unit_m", Value::Real(m)),
+    };
     let sql = format!(
-        "INSERT INTO {table} (motion_id, skeleton_id, path, frame_count, frame_rate, sync_frame) \
-         VALUES (?1, ?2, ?3, ?4, ?5, ?6) RETURNING id"
+        "INSERT INTO {table} (motion_id, skeleton_id, path, frame_count, frame_rate, sync_frame, \
+         {column}) VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7) RETURNING id"
     );
     let id = insert_returning_id(
         e,
@@ -859,6 +878,7 @@ fn skeletal_file<E: Engine + ?Sized>(
             (frames as i64).into(),
             rate_hz.into(),
             0i64.into(),
+            value,
         ],
     )?;
     ctx.count(table, 1);
@@ -1094,6 +1114,7 @@ fn import_bvh<E: Engine + ?Sized>(
         &file.path,
         frames,
         rate,
+        Unit::LengthM(unit),
     )?;
     let mut slots: Vec<JointSlot> = Vec::new();
     let mut names_out = Vec::new();
