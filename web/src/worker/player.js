@@ -89,6 +89,15 @@ export function searchMotions(db, { actor, event, source, number } = {}) {
   return { motions: matching.slice(0, SEARCH_LIMIT), total: matching.length, limit: SEARCH_LIMIT };
 }
 
+const SKELETAL_TABLES = ['amc_file', 'bvh_file'];
+const MARKER_TABLES = ['c3d_file', 'trc_file'];
+
+/** A motion's first take among `tables` (`{tbl, id, frame_rate, sync_frame, path}`), or undefined. */
+function firstTake(db, motionId, tables) {
+  const sql = tables.map((t) => `SELECT '${t}' AS tbl, id, frame_rate, sync_frame, path FROM ${t} WHERE motion_id = ?1`).join(' UNION ALL ');
+  return rows(db, `${sql} LIMIT 1`, [motionId])[0];
+}
+
 /** Distinct motion ids of a query's result (its `motion_id` column, else `id`), in order. */
 export function motionIdsOf(db, { sql, params }) {
   const st = runSql(db, sql, { params, maxRows: 1_000_000 }).statements.find((s) => s.columns.length);
@@ -145,12 +154,7 @@ export function loadMotions(db, fewimu, { motionIds }) {
       [id, id],
     ).map((r) => r.name);
 
-    const [skel] = rows(
-      db,
-      `SELECT 'amc_file' AS tbl, id, frame_rate, sync_frame, path FROM amc_file WHERE motion_id = ?1
-       UNION ALL SELECT 'bvh_file', id, frame_rate, sync_frame, path FROM bvh_file WHERE motion_id = ?1 LIMIT 1`,
-      [id],
-    );
+    const skel = firstTake(db, id, SKELETAL_TABLES);
     if (skel) {
       let motion;
       try {
@@ -175,12 +179,7 @@ export function loadMotions(db, fewimu, { motionIds }) {
       }
     }
 
-    const [mk] = rows(
-      db,
-      `SELECT 'c3d_file' AS tbl, id, frame_rate, sync_frame, path FROM c3d_file WHERE motion_id = ?1
-       UNION ALL SELECT 'trc_file', id, frame_rate, sync_frame, path FROM trc_file WHERE motion_id = ?1 LIMIT 1`,
-      [id],
-    );
+    const mk = firstTake(db, id, MARKER_TABLES);
     if (mk) {
       let frames;
       try {
@@ -224,12 +223,7 @@ export function loadMotions(db, fewimu, { motionIds }) {
 
 /** A motion's skeletal take as BVH text. */
 export function exportBvh(db, fewimu, { motionId }) {
-  const [skel] = rows(
-    db,
-    `SELECT 'amc_file' AS tbl, id FROM amc_file WHERE motion_id = ?1
-     UNION ALL SELECT 'bvh_file', id FROM bvh_file WHERE motion_id = ?1 LIMIT 1`,
-    [motionId],
-  );
+  const skel = firstTake(db, motionId, SKELETAL_TABLES);
   if (!skel) throw new Error(`motion ${motionId} has no skeletal take to export as BVH`);
   const [meta] = rows(db, 'SELECT name FROM motion WHERE id = ?', [motionId]);
   const motion = fewimu.loadSkeletalTake(db, skel.tbl, skel.id);
