@@ -286,11 +286,11 @@ test('an AMC with its C3D: markers with labels on hover, time-aligned with the s
   const point = await page.evaluate(() => {
     const v = window.fewimu.sections.viewer;
     const m = v.entries[0].markers;
-    const mat = m.mesh.instanceMatrix.array;
+    const xyz = m.mesh.geometry.attributes.position.array;
     for (let i = 0; i < m.count; i++) {
       const k = (m.frame * m.count + i) * 3;
       if (!Number.isFinite(m.positions[k])) continue;
-      const p = v.camera.position.clone().set(mat[16 * i + 12], mat[16 * i + 13], mat[16 * i + 14]).project(v.camera);
+      const p = v.camera.position.clone().set(xyz[3 * i], xyz[3 * i + 1], xyz[3 * i + 2]).project(v.camera);
       const r = v.canvas.getBoundingClientRect();
       return { x: r.left + ((p.x + 1) / 2) * r.width, y: r.top + ((1 - p.y) / 2) * r.height, label: m.labels[i] };
     }
@@ -306,6 +306,32 @@ test('an AMC with its C3D: markers with labels on hover, time-aligned with the s
   await page.check('#follow-root');
   await site.screenshot('player-amc-with-c3d-markers');
   await page.mouse.move(5, 5);
+});
+
+test('a marker-only C3D plays, and its events sit on the annotation track', { skip }, async () => {
+  const { page } = site;
+  const [[motionId, name, rate, events]] = real.exec("SELECT m.id, m.name, f.frame_rate, count(e.id) FROM motion m JOIN c3d_file f ON f.motion_id = m.id JOIN c3d_event e ON e.file_id = f.id WHERE e.frame IS NOT NULL GROUP BY m.id ORDER BY count(e.id) DESC LIMIT 1")[0].values;
+  const ev = real.exec('SELECT e.frame, e.label, e.context FROM c3d_event e JOIN c3d_file f ON f.id = e.file_id WHERE f.motion_id = ? ORDER BY e.time_s', [motionId])[0].values;
+  await page.evaluate((id) => window.fewimu.sections.viewer.player.loadIds([id]), motionId);
+  await page.waitForFunction(() => document.querySelector('#viewer').dataset.loaded === '1' && !document.querySelector('#viewer').dataset.loading);
+  assert.match(await page.textContent('#pl-legend'), new RegExp(name.replace(/[.*+?^${}()|[\]\\]/g, '\\$&')));
+  const ticks = await page.$$eval('#pl-track .event', (els) => els.map((e) => ({ label: e.dataset.label, s: Number(e.dataset.startS) })));
+  assert.equal(ticks.length, events);
+  ticks.forEach((t, i) => assert.ok(Math.abs(t.s - ev[i][0] / rate) < 1e-9, `event ${i}: ${t.s} s vs frame ${ev[i][0]}`));
+  await page.evaluate(() => (window.fewimu.sections.viewer.playing = false));
+  await page.click('#pl-track .event >> nth=1', { force: true });
+  const t = await page.evaluate(() => window.fewimu.sections.viewer.timeS);
+  assert.ok(Math.abs(t - ev[1][0] / rate) < 1e-9, `jumped to ${t}`);
+  // The markers move between the first and the last event.
+  await page.uncheck('#follow-root');
+  await page.evaluate(() => (window.__prevPixels = null));
+  await framePixels(page, ev[0][0] / rate);
+  const moved = await framePixels(page, ev[ev.length - 1][0] / rate);
+  assert.ok(moved.differ > 30, `markers moved: ${JSON.stringify(moved)}`);
+  await page.check('#follow-root');
+  await page.evaluate((t) => window.fewimu.sections.viewer.seek(t), ev[Math.floor(ev.length / 2)][0] / rate);
+  await page.click('#pl-reset');
+  await site.screenshot('player-c3d-events');
 });
 
 test('takes of different rates share one clock: a 60 Hz dog clip beside a 120 Hz HDM05 take', { skip }, async () => {

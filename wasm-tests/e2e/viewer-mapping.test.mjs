@@ -7,7 +7,7 @@ import assert from 'node:assert/strict';
 import { join } from 'node:path';
 import * as THREE from 'three';
 import { ROOT } from './harness.mjs';
-import { frameAt, glyphFrame, markerFrame, poseFrame, scratch } from '../../web/src/viewer/pose.js';
+import { HIDDEN_Y_M, frameAt, glyphFrame, markerFrame, poseFrame, scratch } from '../../web/src/viewer/pose.js';
 
 const s45 = Math.SQRT1_2;
 const near = (a, b, what) => assert.ok(a.distanceTo(b) < 1e-5, `${what}: (${a.toArray().map((v) => v.toFixed(5))}) is not (${b.toArray()})`);
@@ -78,10 +78,10 @@ test('a joint or marker with a gap is hidden, not drawn at the origin', () => {
   assert.equal(jointOut[16 + 15], 1, 'a zero-scale matrix is still affine');
   assert.deepEqual(Array.from(jointOut.subarray(16, 16 + 12)), new Array(12).fill(0), 'the joint with a gap has zero scale');
   assert.deepEqual(Array.from(boneOut.subarray(0, 12)), new Array(12).fill(0), 'so has its bone');
-  const out = new Float32Array(2 * 16);
-  markerFrame(new Float32Array([0.1, 0.2, 0.3, NaN, NaN, NaN]), 0, 2, new THREE.Vector3(1, 0, 0), out, t);
-  assert.deepEqual(Array.from(out.subarray(12, 15)), [1.1, 0.2, 0.3].map(Math.fround));
-  assert.deepEqual(Array.from(out.subarray(16, 28)), new Array(12).fill(0));
+  const out = new Float32Array(2 * 3);
+  markerFrame(new Float32Array([9, 9, 9, 9, 9, 9, 0.1, 0.2, 0.3, NaN, NaN, NaN]), 1, 2, new THREE.Vector3(1, 0, 0), out);
+  assert.deepEqual(Array.from(out.subarray(0, 3)), [1.1, 0.2, 0.3].map(Math.fround), 'frame 1, shifted by the offset');
+  assert.deepEqual(Array.from(out.subarray(3, 6)), [0, HIDDEN_Y_M, 0], 'the marker with a gap is out of sight');
 });
 
 test('takes of different rates and sync frames stay time-aligned on one clock', () => {

@@ -142,6 +142,21 @@ export async function mountViewer(root, bridge) {
         lanes.push(h('div', { class: 'lane', dataset: { motion: m.name } }, h('span', { class: 'lane-label', title: `${m.name} · ${keyword}` }, keyword), row));
       }
     }
+    // C3D events: points on their own lane per motion.
+    for (const m of loaded) {
+      if (!m.events?.length || !(span > 0)) continue;
+      const row = h('div', { class: 'lane-row' });
+      for (const ev of m.events) {
+        const name = [ev.context, ev.label].filter(Boolean).join(' ') || 'event';
+        const s0 = ev.frame !== null ? (ev.frame - m.markerSync) / m.markerRateHz : ev.timeS;
+        const tick = h('button', { type: 'button', class: 'event', title: `${m.name}: ${name} at ${s0.toFixed(3)} s`, dataset: { label: name, startS: s0 } });
+        tick.style.left = `${((s0 - viewer.startS) / span) * 100}%`;
+        tick.style.setProperty('--c', hex(m.color));
+        tick.addEventListener('click', () => viewer.seek(s0));
+        row.append(tick);
+      }
+      lanes.push(h('div', { class: 'lane', dataset: { motion: m.name } }, h('span', { class: 'lane-label', title: `${m.name} · C3D events` }, 'C3D events'), row));
+    }
     track.replaceChildren(...lanes);
     track.hidden = !lanes.length;
     playhead.hidden = !lanes.length;
@@ -188,6 +203,9 @@ export async function mountViewer(root, bridge) {
           name: m.name,
           detail: `(${[m.actors.join(', '), m.source, kinds, `${take.frames} frames @ ${hz(take.rateHz)} Hz`].filter(Boolean).join(' · ')})`,
           annotations: m.annotations,
+          events: m.events,
+          markerRateHz: k?.rateHz,
+          markerSync: k?.syncFrame ?? 0,
           rateHz: take.rateHz,
           syncFrame: take.syncFrame,
           bvh: Boolean(s),

@@ -87,19 +87,30 @@ export function glyphFrame(fk, stride, frame, jointCount, joints, offset, out, t
   }
 }
 
+/** Where a marker with a gap goes: far below the floor, outside every view. */
+export const HIDDEN_Y_M = -1e6;
+
 /**
- * Instance matrices of one frame of markers (`frames × markers × 3`, y up): a marker
- * with a gap (NaN) gets a zero scale.
+ * Point positions of one frame of markers (`frames × markers × 3`, y up) into `out`
+ * (`markers × 3`, a Points geometry's position buffer): a marker with a gap (NaN) is
+ * moved to HIDDEN_Y_M, never drawn at the origin.
  */
-export function markerFrame(positions, frame, markers, offset, out, t) {
+export function markerFrame(positions, frame, markers, offset, out) {
   const base = frame * markers * 3;
-  t.s.set(1, 1, 1);
-  t.q.identity();
   for (let i = 0; i < markers; i++) {
     const k = base + 3 * i;
-    t.a.set(positions[k] + offset.x, positions[k + 1] + offset.y, positions[k + 2] + offset.z);
-    if (Number.isFinite(t.a.x + t.a.y + t.a.z)) t.m.compose(t.a, t.q, t.s).toArray(out, 16 * i);
-    else t.zero.toArray(out, 16 * i);
+    const x = positions[k];
+    const y = positions[k + 1];
+    const z = positions[k + 2];
+    if (Number.isFinite(x + y + z)) {
+      out[3 * i] = x + offset.x;
+      out[3 * i + 1] = y + offset.y;
+      out[3 * i + 2] = z + offset.z;
+    } else {
+      out[3 * i] = 0;
+      out[3 * i + 1] = HIDDEN_Y_M;
+      out[3 * i + 2] = 0;
+    }
   }
 }
 

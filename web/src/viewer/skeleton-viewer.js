@@ -25,7 +25,8 @@ export const COMPARISON = [PALETTE.groundTruth, PALETTE.reconstruction, PALETTE.
 
 const BONE_RADIUS_M = 0.022;
 const JOINT_RADIUS_M = 0.032;
-const MARKER_RADIUS_M = 0.014;
+/** Markers are drawn as round points of a fixed size on screen (readable at any zoom). */
+const MARKER_SIZE_PX = 7;
 const GLYPH_SIZE_M = [0.09, 0.06, 0.035];
 const GROUND_SIZE_M = 200;
 const SIDE_BY_SIDE_M = 1.4;
@@ -52,6 +53,21 @@ function gridTexture() {
 /** A bone: unit length along +y, base at the parent joint. */
 function cylinder(segments) {
   return new THREE.CylinderGeometry(BONE_RADIUS_M, BONE_RADIUS_M, 1, segments, 1, segments < 8).translate(0, 0.5, 0);
+}
+
+/** A round point sprite (white disc; the material colours it). */
+function discTexture() {
+  const size = 32;
+  const canvas = document.createElement('canvas');
+  canvas.width = canvas.height = size;
+  const ctx = canvas.getContext('2d');
+  ctx.fillStyle = '#fff';
+  ctx.beginPath();
+  ctx.arc(size / 2, size / 2, size / 2 - 1, 0, 2 * Math.PI);
+  ctx.fill();
+  const texture = new THREE.CanvasTexture(canvas);
+  texture.colorSpace = THREE.SRGBColorSpace;
+  return texture;
 }
 
 function instanced(geometry, material, count) {
@@ -132,7 +148,7 @@ export class SkeletonViewer {
       // Per quality level: software rasterisers pay for every triangle of every instance.
       joint: { high: new THREE.SphereGeometry(JOINT_RADIUS_M, 14, 10), low: new THREE.SphereGeometry(JOINT_RADIUS_M, 8, 5) },
       bone: { high: cylinder(12), low: cylinder(6) },
-      marker: new THREE.SphereGeometry(MARKER_RADIUS_M, 10, 8),
+      markerDisc: discTexture(),
       glyph: new THREE.BoxGeometry(...GLYPH_SIZE_M),
       jointMaterial: new THREE.MeshStandardMaterial({ color: PALETTE.joint, roughness: 0.5 }),
       glyphMaterial: new THREE.MeshStandardMaterial({ color: PALETTE.glyph, roughness: 0.4, emissive: 0x332200 }),
@@ -300,7 +316,11 @@ export class SkeletonViewer {
       if (!(k.frames > 0) || !(k.rateHz > 0)) fail(`markers: frames (${k.frames}) and rateHz (${k.rateHz}) must be > 0`);
       if (k.positions.length !== k.frames * count * 3) fail(`markers: ${k.positions.length} values do not make ${k.frames} frames of ${count} markers × 3`);
       const tint = new THREE.Color(color).lerp(new THREE.Color(0xffffff), 0.55);
-      const mesh = instanced(this.#shared.marker, new THREE.MeshStandardMaterial({ color: tint, roughness: 0.3, emissive: tint.clone().multiplyScalar(0.25) }), count);
+      const geometry = new THREE.BufferGeometry();
+      const points = new THREE.BufferAttribute(new Float32Array(count * 3), 3).setUsage(THREE.DynamicDrawUsage);
+      geometry.setAttribute('position', points);
+      const mesh = new THREE.Points(geometry, new THREE.PointsMaterial({ color: tint, size: MARKER_SIZE_PX, sizeAttenuation: false, map: this.#shared.markerDisc, alphaTest: 0.5 }));
+      mesh.frustumCulled = false;
       mesh.userData.labels = k.labels;
       entry.markers = { positions: k.positions, labels: k.labels, count, frames: k.frames, rateHz: k.rateHz, syncFrame: k.syncFrame ?? 0, mesh, frame: -1 };
       entry.meshes.push(mesh);
@@ -314,7 +334,8 @@ export class SkeletonViewer {
       for (const mesh of e.meshes) {
         this.scene.remove(mesh);
         if (mesh.material !== this.#shared.jointMaterial && mesh.material !== this.#shared.glyphMaterial) mesh.material.dispose();
-        mesh.dispose();
+        if (mesh.isPoints) mesh.geometry.dispose(); // its own; the instanced meshes share theirs
+        else mesh.dispose();
       }
     }
     this.entries = [];
@@ -406,8 +427,9 @@ export class SkeletonViewer {
         const f = frameAt(this.timeS, k.rateHz, k.syncFrame, k.frames);
         if (force || f !== k.frame) {
           k.frame = f;
-          markerFrame(k.positions, f, k.count, e.offset, k.mesh.instanceMatrix.array, t);
-          k.mesh.instanceMatrix.needsUpdate = true;
+          const points = k.mesh.geometry.attributes.position;
+          markerFrame(k.positions, f, k.count, e.offset, points.array);
+          points.needsUpdate = true;
           changed = true;
         }
       }
@@ -585,14 +607,17 @@ export class SkeletonViewer {
       if (e.glyphs) targets.push(e.glyphs.mesh);
     }
     if (!targets.length) return;
-    // The instances moved since the last look: the raycaster's first test is against
-    // the bounding sphere, so it must be the current one.
-    for (const mesh of targets) mesh.computeBoundingSphere();
+    // The instances and points moved since the last look: the raycaster's first test is
+    // against the bounding sphere, so it must be the current one. Points are hit within
+    // a few pixels, whatever the zoom.
+    for (const mesh of targets) (mesh.isPoints ? mesh.geometry : mesh).computeBoundingSphere();
+    const pixelM = (2 * this.camera.position.distanceTo(this.controls.target) * Math.tan(THREE.MathUtils.degToRad(this.camera.fov / 2))) / Math.max(1, this.canvas.clientHeight);
+    this.#raycaster.params.Points.threshold = 5 * pixelM;
     const r = this.canvas.getBoundingClientRect();
     this.#pointer.set(((event.clientX - r.left) / r.width) * 2 - 1, -((event.clientY - r.top) / r.height) * 2 + 1);
     this.#raycaster.setFromCamera(this.#pointer, this.camera);
     const hit = this.#raycaster.intersectObjects(targets, false)[0];
-    const label = hit ? hit.object.userData.labels?.[hit.instanceId] : null;
+    const label = hit ? hit.object.userData.labels?.[hit.instanceId ?? hit.index] : null;
     this.onHover(label ?? null, event.clientX, event.clientY);
   }
 

@@ -188,6 +188,8 @@ export function loadMotions(db, fewimu, { motionIds }) {
         const labels = [];
         for (let c = 0; c < channels.length; c += 3) labels.push(channels[c].replace(/\.x_m$/, ''));
         const positions = toYUp(frames.data, mk.tbl === 'c3d_file');
+        // The C3D's events (foot strike, foot off, …) go on the annotation track.
+        entry.events = mk.tbl === 'c3d_file' ? rows(db, 'SELECT label, context, time_s AS timeS, frame FROM c3d_event WHERE file_id = ? ORDER BY time_s', [mk.id]) : [];
         entry.markers = { table: mk.tbl, fileId: mk.id, path: mk.path, labels, positions, frames: frames.frameCount, rateHz: mk.frame_rate, syncFrame: mk.sync_frame ?? 0, upAxis: mk.tbl === 'c3d_file' ? 'z' : 'y' };
         buffers.push(positions.buffer);
       } catch (err) {
