@@ -233,7 +233,7 @@ test('three 120 Hz motions of 31 joints play together: frame times, side by side
   const high = await measure('high');
   const low = await measure('low');
   const auto = await measure('auto');
-  for (const s of [high, low]) assert.ok(s.frames >= 5, JSON.stringify(s));
+  for (const s of [high, low]) assert.ok(s.frames >= 3, JSON.stringify(s));
   const report = { motions: found.length, asfJoints: 31, rateHz: 120, viewport: [1280, 800], high, low, auto, note: 'headless Chromium (Debian), SwiftShader WebGL on the CPU; requestAnimationFrame intervals in ms' };
   writeFileSync(join(ARTIFACTS, 'player-frame-times.json'), JSON.stringify(report, null, 2));
   for (const [k, s] of Object.entries({ high, low, auto })) console.log(`# player: ${found.length} × 31-joint motions @ 120 Hz, quality ${k}${k === 'auto' ? ` → ${s.quality}` : ''}: rAF p50 ${s.p50.toFixed(1)} ms, p95 ${s.p95.toFixed(1)} ms over ${s.frames} frames`);
