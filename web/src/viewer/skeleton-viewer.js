@@ -569,18 +569,25 @@ export class SkeletonViewer {
     if (all.isEmpty()) all.set(new THREE.Vector3(-0.4, 0, -0.4), new THREE.Vector3(0.4, 1.8, 0.4));
     all.expandByPoint(v.set(all.min.x, 0, all.min.z)); // keep the floor in view
     const centre = all.getCenter(new THREE.Vector3());
-    let radius = all.getSize(new THREE.Vector3()).length() / 2;
+    const size = all.getSize(new THREE.Vector3());
+    // Half the height and half the width to fit; the view looks along a diagonal, so
+    // the width is the larger horizontal extent.
+    let halfH = size.y / 2;
+    let halfW = Math.max(size.x, size.z) / 2;
     if (this.follow && this.#rootCentre()) {
-      // Around the figures now; wide enough for the largest pose and the side-by-side row.
+      // Around the figures now; room for the largest pose and the side-by-side row.
       const spread = this.layout === 'side' ? ((this.entries.length - 1) * SIDE_BY_SIDE_M) / 2 : 0;
-      radius = Math.max(reach, 0.5) + spread;
-      centre.set(this.#centre.x, Math.max(reach, 0.9) * 0.9, this.#centre.z);
+      const r = Math.max(reach, 0.5);
+      halfH = Math.max(r, 0.9);
+      halfW = r * 0.7 + spread;
+      centre.set(this.#centre.x, halfH, this.#centre.z);
     }
-    radius = Math.max(radius, 0.9);
-    // Fit the sphere in the narrower of the two fields of view, with a margin.
-    const vFov = THREE.MathUtils.degToRad(this.camera.fov / 2);
-    const hFov = Math.atan(Math.tan(vFov) * this.camera.aspect);
-    const distance = (radius / Math.sin(Math.min(vFov, hFov))) * 1.1;
+    halfH = Math.max(halfH, 0.9);
+    halfW = Math.max(halfW, 0.6);
+    const vTan = Math.tan(THREE.MathUtils.degToRad(this.camera.fov / 2));
+    const hTan = vTan * this.camera.aspect;
+    // Fit both extents with a margin, plus half the depth (the near side comes closer).
+    const distance = Math.max(halfH / vTan, halfW / hTan) * 1.15 + halfW * 0.5;
     const dir = new THREE.Vector3(0.62, 0.32, 0.72).normalize();
     this.controls.target.copy(centre);
     this.camera.position.copy(centre).addScaledVector(dir, distance);
