@@ -32,20 +32,26 @@ const GROUND_SIZE_M = 200;
 const SIDE_BY_SIDE_M = 1.4;
 const FRAME_SAMPLES = 2048;
 
-/** One 1 m × 1 m grid cell, repeated over the floor. */
-function gridTexture() {
-  const size = 128;
+/** A `size` × `size` canvas drawn by `draw(ctx, size)`, as an sRGB texture. */
+function canvasTexture(size, draw) {
   const canvas = document.createElement('canvas');
   canvas.width = canvas.height = size;
-  const ctx = canvas.getContext('2d');
-  ctx.fillStyle = '#1b2633';
-  ctx.fillRect(0, 0, size, size);
-  ctx.fillStyle = '#3a4a5c';
-  ctx.fillRect(0, 0, size, 2);
-  ctx.fillRect(0, 0, 2, size);
+  draw(canvas.getContext('2d'), size);
   const texture = new THREE.CanvasTexture(canvas);
-  texture.wrapS = texture.wrapT = THREE.RepeatWrapping;
   texture.colorSpace = THREE.SRGBColorSpace;
+  return texture;
+}
+
+/** One 1 m × 1 m grid cell, repeated over the floor. */
+function gridTexture() {
+  const texture = canvasTexture(128, (ctx, size) => {
+    ctx.fillStyle = '#1b2633';
+    ctx.fillRect(0, 0, size, size);
+    ctx.fillStyle = '#3a4a5c';
+    ctx.fillRect(0, 0, size, 2);
+    ctx.fillRect(0, 0, 2, size);
+  });
+  texture.wrapS = texture.wrapT = THREE.RepeatWrapping;
   texture.anisotropy = 8;
   return texture;
 }
@@ -57,17 +63,12 @@ function cylinder(segments) {
 
 /** A round point sprite (white disc; the material colours it). */
 function discTexture() {
-  const size = 32;
-  const canvas = document.createElement('canvas');
-  canvas.width = canvas.height = size;
-  const ctx = canvas.getContext('2d');
-  ctx.fillStyle = '#fff';
-  ctx.beginPath();
-  ctx.arc(size / 2, size / 2, size / 2 - 1, 0, 2 * Math.PI);
-  ctx.fill();
-  const texture = new THREE.CanvasTexture(canvas);
-  texture.colorSpace = THREE.SRGBColorSpace;
-  return texture;
+  return canvasTexture(32, (ctx, size) => {
+    ctx.fillStyle = '#fff';
+    ctx.beginPath();
+    ctx.arc(size / 2, size / 2, size / 2 - 1, 0, 2 * Math.PI);
+    ctx.fill();
+  });
 }
 
 function instanced(geometry, material, count) {
