@@ -38,6 +38,14 @@ pub enum Error {
         /// The error.
         source: fewimu_signal::Error,
     },
+    /// The contact detector rejected the recording or the parameters.
+    #[error("{}: {source}", path.display())]
+    Contacts {
+        /// The file.
+        path: PathBuf,
+        /// The error.
+        source: fewimu_contacts::Error,
+    },
     /// A kinematic computation failed.
     #[error("{}: {source}", path.display())]
     Kinematics {

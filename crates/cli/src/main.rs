@@ -6,6 +6,7 @@ use std::io::Write;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
+mod contacts;
 mod convert;
 mod db;
 mod error;
@@ -97,6 +98,11 @@ enum Command {
         #[command(flatten)]
         load: LoadArgs,
     },
+    /// Ground contacts from a lower-trunk IMU (accelerometer + gyroscope).
+    Contacts {
+        #[command(subcommand)]
+        command: ContactsCommand,
+    },
     /// Print the SQL that creates the motion database (SQLite, or PostgreSQL 15).
     Schema {
         /// `sqlite` or `postgres`.
@@ -168,6 +174,47 @@ enum Command {
     },
 }
 
+#[derive(Subcommand)]
+enum ContactsCommand {
+    /// Detect steps and per-frame contact states in one recording (Xsens, Mobilise-D CSV,
+    /// GENEActiv): CSV `time_s,left,right` with C contact, S swing, U unreliable, or JSON.
+    Detect {
+        /// The recording.
+        file: PathBuf,
+        /// `gait` (the step detector) or `dissertation` (§3.3).
+        #[arg(long, value_enum, default_value_t = contacts::Method::Gait)]
+        method: contacts::Method,
+        /// Sensor-frame axis pointing forward, `x,y,z` (Mobilise-D: 0,0,1; an Xsens MTw
+        /// flat on the lower back: 0,0,-1).
+        #[arg(long, default_value = "0,0,1", value_parser = contacts::parse_axis)]
+        forward: [f32; 3],
+        /// One JSON object instead of CSV.
+        #[arg(long)]
+        json: bool,
+    },
+    /// Evaluate against a dataset's reference (Table 3.1 columns, initial-contact
+    /// precision/recall/F1 at ±0.5 s and ±0.1 s, timing error, reliable frames).
+    Eval {
+        /// Dataset layout.
+        #[arg(long, value_enum)]
+        dataset: contacts::Dataset,
+        /// The dataset's folder.
+        path: PathBuf,
+        /// `gait` or `dissertation`.
+        #[arg(long, value_enum, default_value_t = contacts::Method::Gait)]
+        method: contacts::Method,
+        /// Mobilise-D reference system.
+        #[arg(long, value_enum, default_value_t = contacts::System::Indip)]
+        reference: contacts::System,
+        /// Override the dataset's forward axis, `x,y,z`.
+        #[arg(long, value_parser = contacts::parse_axis)]
+        forward: Option<[f32; 3]>,
+        /// One JSON object (pooled metrics and a `trials` list).
+        #[arg(long)]
+        json: bool,
+    },
+}
+
 /// How to read files whose format leaves something open.
 #[derive(clap::Args)]
 struct LoadArgs {
@@ -209,6 +256,22 @@ fn run(cli: Cli) -> Result<(), Error> {
     let stdout = std::io::stdout();
     let mut out = std::io::BufWriter::new(stdout.lock());
     match cli.command {
+        Command::Contacts { command } => match command {
+            ContactsCommand::Detect {
+                file,
+                method,
+                forward,
+                json,
+            } => contacts::detect(&file, method, forward, json, &mut out)?,
+            ContactsCommand::Eval {
+                dataset,
+                path,
+                method,
+                reference,
+                forward,
+                json,
+            } => contacts::eval(dataset, &path, method, reference, forward, json, &mut out)?,
+        },
         Command::Schema {
             dialect,
             no_indexes,
