@@ -18,6 +18,8 @@ pub enum Method {
     Gait,
     /// The dissertation's method (reassigned spectrogram, cycles, yaw sign).
     Dissertation,
+    /// The baseline: peaks of the vertical acceleration, feet alternating.
+    Peaks,
 }
 
 /// Which dataset layout.
@@ -120,6 +122,7 @@ fn run_method(
                 ..dissertation::DissertationParams::default()
             },
         ),
+        Method::Peaks => fewimu_contacts::baseline::detect_peaks(&imu),
     }
     .map_err(fail)
 }
@@ -519,6 +522,7 @@ pub fn eval(
     let method_name = match method {
         Method::Gait => "gait",
         Method::Dissertation => "dissertation",
+        Method::Peaks => "peaks",
     };
     if json_out {
         let mut doc = serde_json::Map::new();

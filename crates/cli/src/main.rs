@@ -181,7 +181,7 @@ enum ContactsCommand {
     Detect {
         /// The recording.
         file: PathBuf,
-        /// `gait` (the step detector) or `dissertation` (§3.3).
+        /// `gait` (the step detector), `dissertation` (§3.3) or `peaks` (the baseline).
         #[arg(long, value_enum, default_value_t = contacts::Method::Gait)]
         method: contacts::Method,
         /// Sensor-frame axis pointing forward, `x,y,z` (Mobilise-D: 0,0,1; an Xsens MTw
@@ -200,7 +200,7 @@ enum ContactsCommand {
         dataset: contacts::Dataset,
         /// The dataset's folder.
         path: PathBuf,
-        /// `gait` or `dissertation`.
+        /// `gait`, `dissertation` or `peaks` (the baseline).
         #[arg(long, value_enum, default_value_t = contacts::Method::Gait)]
         method: contacts::Method,
         /// Mobilise-D reference system.

@@ -412,3 +412,134 @@ fn virtual_imu_of_a_real_walk() {
     assert!(String::from_utf8_lossy(&out.stderr)
         .contains("no joint 'nose'; the joints are root, lhipjoint"));
 }
+
+fn contacts_eval(dataset: &str, folder: &str, extra: &[&str]) -> serde_json::Value {
+    let dir = data_dir().unwrap().join(folder);
+    let mut args = vec![
+        "contacts",
+        "eval",
+        "--dataset",
+        dataset,
+        dir.to_str().unwrap(),
+        "--json",
+    ];
+    args.extend_from_slice(extra);
+    let out = fewimu(&args);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    serde_json::from_slice(&out.stdout).unwrap()
+}
+
+#[test]
+fn contacts_eval_reports_every_metric_and_beats_the_peers_on_the_shared_data() {
+    if data_dir().is_none() {
+        return;
+    }
+    let keys = [
+        "steps_detected_pct",
+        "lr_classified_pct",
+        "left_frames_pct",
+        "right_frames_pct",
+        "ic_precision",
+        "ic_recall",
+        "ic_f1_500ms",
+        "ic_f1_100ms",
+        "median_timing_error_s",
+        "reliable_frames_pct",
+    ];
+    let v = contacts_eval("voisard", "voisard2023_ipol_gait_imu", &[]);
+    for k in keys {
+        assert!(v[k].is_number(), "{k} missing: {v}");
+    }
+    let trials = v["trials"].as_array().unwrap();
+    assert_eq!(trials.len(), 20);
+    for t in trials {
+        for k in keys {
+            assert!(t[k].is_number(), "{}: {k}", t["trial"]);
+        }
+    }
+    // Pooled counts are the sums of the trials'.
+    let sum = |k: &str| trials.iter().map(|t| t[k].as_u64().unwrap()).sum::<u64>();
+    assert_eq!(v["reference"].as_u64().unwrap(), sum("reference"));
+    assert_eq!(
+        sum("reference"),
+        689,
+        "the reference contacts of trial_quality.csv"
+    );
+    // The best mobgap 1.2.0 detector on these trials (scripts/bench/contacts_mobgap.py):
+    // F1 0.978 at ±0.5 s, 0.927 at ±0.1 s.
+    let f = |v: &serde_json::Value, k: &str| v[k].as_f64().unwrap();
+    assert!(f(&v, "ic_f1_500ms") > 0.978, "{v}");
+    assert!(f(&v, "ic_f1_100ms") > 0.927, "{v}");
+    assert!(f(&v, "median_timing_error_s") <= 0.03);
+    assert!(f(&v, "lr_classified_pct") > 85.0);
+    // Mobilise-D lab trials, both references: mobgap's best 0.888 / 0.642.
+    for (reference, f5, f1) in [("indip", 0.883, 0.556), ("stereophoto", 0.888, 0.642)] {
+        let m = contacts_eval(
+            "mobgap",
+            "mobgap_tvs_lab_example",
+            &["--reference", reference],
+        );
+        assert_eq!(m["trials"].as_array().unwrap().len(), 6);
+        assert!(f(&m, "ic_f1_500ms") > f5, "{reference}: {m}");
+        assert!(f(&m, "ic_f1_100ms") > f1, "{reference}: {m}");
+        assert!(f(&m, "lr_classified_pct") > 90.0, "{reference}: {m}");
+    }
+    // The dissertation's method: its steps column (89.1 %) on Voisard.
+    let d = contacts_eval(
+        "voisard",
+        "voisard2023_ipol_gait_imu",
+        &["--method", "dissertation"],
+    );
+    assert!(f(&d, "steps_detected_pct") > 89.1, "{d}");
+}
+
+#[test]
+fn contacts_detect_names_the_file_and_the_cause() {
+    let mut text =
+        String::from("Acquisition frequency: 100 Hz\nPacketCounter\tAcc_X\tAcc_Y\tAcc_Z\n");
+    for i in 0..500 {
+        text.push_str(&format!("{i}\t0.0\t0.0\t9.80665\n"));
+    }
+    let p = scratch("no-gyro.txt", &text);
+    let out = fewimu(&["contacts", "detect", p.to_str().unwrap()]);
+    assert!(!out.status.success());
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("no-gyro.txt: no gyroscope channels"), "{err}");
+    let mut text = String::from(
+        "Acquisition frequency: 100 Hz\nPacketCounter\tAcc_X\tAcc_Y\tAcc_Z\tGyr_X\tGyr_Y\tGyr_Z\n",
+    );
+    for i in 0..100 {
+        text.push_str(&format!("{i}\t0.0\t0.0\t9.80665\t0.01\t0\t0\n"));
+    }
+    let p = scratch("short.txt", &text);
+    let out = fewimu(&["contacts", "detect", p.to_str().unwrap()]);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("short.txt: 100 samples are fewer than one analysis window of 300"),
+        "{err}"
+    );
+    if let Some(dir) = data_dir() {
+        let f = dir.join("voisard2023_ipol_gait_imu/GaitData/1-1_lb.txt");
+        let out = fewimu(&[
+            "contacts",
+            "detect",
+            f.to_str().unwrap(),
+            "--forward",
+            "0,0,-1",
+            "--json",
+        ]);
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+        let frames = v["frames"].as_u64().unwrap() as usize;
+        assert_eq!(v["left"].as_str().unwrap().len(), frames);
+        assert!(v["steps"].as_array().unwrap().len() >= 34);
+    }
+}

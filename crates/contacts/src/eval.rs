@@ -41,6 +41,49 @@ pub struct Reference {
 }
 
 impl Reference {
+    /// The reference of a trial labelled with each foot's **swing** intervals, as
+    /// Voisard et al. label theirs (`TrialBoundaries`, `LeftFootEvents`,
+    /// `RightFootEvents`, `[start, end]` frames): the one region is `trial` (its end
+    /// clipped to the recording); inside it a foot is on the ground except in its swing
+    /// intervals `[start, end)`, and each swing's end is an initial contact. Intervals
+    /// that leave the trial or are empty (spurious detections after the walk) are
+    /// ignored.
+    pub fn from_swings(
+        frames: usize,
+        trial: (usize, usize),
+        left_swings: &[(usize, usize)],
+        right_swings: &[(usize, usize)],
+    ) -> Self {
+        let (a, b) = (trial.0, trial.1.min(frames.saturating_sub(1)));
+        let mut r = Reference {
+            regions: vec![(a, b)],
+            left: vec![None; frames],
+            right: vec![None; frames],
+            ..Reference::default()
+        };
+        for f in (a..=b).take_while(|&f| f < frames) {
+            r.left[f] = Some(true);
+            r.right[f] = Some(true);
+        }
+        for (swings, foot) in [(left_swings, Foot::Left), (right_swings, Foot::Right)] {
+            for &(s, e) in swings {
+                if s < a || e > b || e <= s {
+                    continue;
+                }
+                r.ics.push((e as f64, foot));
+                let states = match foot {
+                    Foot::Left => &mut r.left,
+                    Foot::Right => &mut r.right,
+                };
+                for st in &mut states[s..e] {
+                    *st = Some(false);
+                }
+            }
+        }
+        r.ics.sort_by(|x, y| x.0.total_cmp(&y.0));
+        r
+    }
+
     /// Whether frame `f` lies in an evaluation region.
     pub fn in_region(&self, f: f64) -> bool {
         self.regions
@@ -256,4 +299,27 @@ pub fn score(contacts: &Contacts, reference: &Reference) -> Counts {
         }
     }
     c
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_reference_from_swing_intervals() {
+        // 40 frames, trial 5..=39 (its end 50 clipped to the recording); left swings
+        // 8..12 and 40..45 (outside: ignored), right swing 15..20 and an empty 25..25.
+        let r = Reference::from_swings(40, (5, 50), &[(8, 12), (40, 45)], &[(15, 20), (25, 25)]);
+        assert_eq!(r.regions, vec![(5, 39)]);
+        assert_eq!(r.ics, vec![(12.0, Foot::Left), (20.0, Foot::Right)]);
+        let expect = |swing: std::ops::Range<usize>| -> Vec<Option<bool>> {
+            (0..40)
+                .map(|f| (5..=39).contains(&f).then_some(!swing.contains(&f)))
+                .collect()
+        };
+        assert_eq!(r.left, expect(8..12));
+        assert_eq!(r.right, expect(15..20));
+        let empty = Reference::from_swings(0, (0, 10), &[(1, 2)], &[]);
+        assert!(empty.ics.is_empty() && empty.left.is_empty());
+    }
 }

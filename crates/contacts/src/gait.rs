@@ -11,7 +11,7 @@
 //! score is unit-free and adapts to walking speed), and added:
 //!
 //! ```text
-//! score = v′ / rms(v′) − f′ / rms(f′)        v = vertical, f = forward acceleration
+//! score = v′ / max(rms(v′), floor) − f′ / max(rms(f′), floor)    v = vertical, f = forward
 //! ```
 //!
 //! An initial contact is a sample where the score is at least `peak_threshold` and the
@@ -59,6 +59,9 @@ pub struct GaitParams {
     pub norm_ahead_s: f64,
     /// Score threshold of an initial contact (0.5).
     pub peak_threshold: f64,
+    /// Floor of the local RMS of the slopes, m/s³ (2): below it the trunk is too still
+    /// for a step (standing), so noise is not normalised up into contacts.
+    pub min_rms_mps3: f64,
     /// Shortest step, s: a contact is the largest score within ± this (0.3).
     pub min_step_s: f64,
     /// Longest step, s: contacts further apart start a new bout (1.5).
@@ -89,6 +92,7 @@ impl Default for GaitParams {
             norm_back_s: 3.0,
             norm_ahead_s: 0.5,
             peak_threshold: 0.5,
+            min_rms_mps3: 2.0,
             min_step_s: 0.3,
             max_step_s: 1.5,
             sway_window_s: 0.55,
@@ -130,6 +134,7 @@ impl GaitParams {
             ("sway_window_s", self.sway_window_s),
             ("still_window_s", self.still_window_s),
             ("still_threshold_mps2", self.still_threshold_mps2),
+            ("min_rms_mps3", self.min_rms_mps3),
         ];
         for (name, v) in positive {
             if !(v.is_finite() && v > 0.0 && v <= 60.0) {
@@ -202,8 +207,9 @@ pub fn detect_traced(imu: &TrunkImu<'_>, p: &GaitParams) -> Result<(Contacts, Ga
     let n = imu.samples();
     let body = body_signals(imu, p.forward_axis, p.gravity_window_s);
     let sigma = p.smooth_sigma_s * imu.rate_hz();
-    let dv = derivative(&gaussian(&body.vertical_mps2, sigma));
-    let df = derivative(&gaussian(&body.forward_mps2, sigma));
+    let per_s = |x: Vec<f64>| -> Vec<f64> { x.into_iter().map(|v| v * imu.rate_hz()).collect() };
+    let dv = per_s(derivative(&gaussian(&body.vertical_mps2, sigma)));
+    let df = per_s(derivative(&gaussian(&body.forward_mps2, sigma)));
     let (back, ahead) = (
         imu.samples_in(p.norm_back_s),
         (p.norm_ahead_s * imu.rate_hz()).round() as usize,
@@ -211,7 +217,7 @@ pub fn detect_traced(imu: &TrunkImu<'_>, p: &GaitParams) -> Result<(Contacts, Ga
     let rv = window_rms(&dv, back, ahead);
     let rf = window_rms(&df, back, ahead);
     let score: Vec<f64> = (0..n)
-        .map(|i| dv[i] / (rv[i] + 1e-9) - df[i] / (rf[i] + 1e-9))
+        .map(|i| dv[i] / rv[i].max(p.min_rms_mps3) - df[i] / rf[i].max(p.min_rms_mps3))
         .collect();
     let h = imu.samples_in(p.min_step_s);
     let ics: Vec<usize> = (1..n.saturating_sub(1))

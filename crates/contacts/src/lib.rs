@@ -15,6 +15,7 @@
 //! Input is a [`TrunkImu`]: checked once (rate, shapes, NaNs, gyroscope present, gravity
 //! in m/s²); output is [`Contacts`]: steps and per-frame states per foot.
 
+pub mod baseline;
 pub mod dissertation;
 mod error;
 pub mod eval;

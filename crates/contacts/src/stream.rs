@@ -7,7 +7,7 @@
 //! the detector re-runs on a trailing buffer — starting on a block boundary at least the
 //! lookback before the first frame not yet final — and hands out the frames that are
 //! now the lookahead old. The result is exactly the batch form's (tested on the shared
-//! recordings); the latency is the lookahead (about 6 s with the defaults: one
+//! recordings); the latency is the lookahead (7.2 s with the defaults: one
 //! longest step per step that votes ahead, plus the analysis windows).
 
 use crate::error::{Error, Result};
