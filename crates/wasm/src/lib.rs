@@ -9,10 +9,15 @@
 
 use wasm_bindgen::prelude::*;
 
+mod contacts;
 mod db;
 mod files;
 mod motion;
 mod skeleton;
+pub use contacts::{
+    detect_contacts, evaluate_contacts, reassigned_spectrogram, trunk_of_imu, voisard_reference,
+    JsContactStream, JsContacts, JsReference, JsSpectrogram, JsTrunk,
+};
 pub use db::{
     bind_saved_query, import_files_js, load_frames_js, motion_tensor_js, saved_queries_json,
     JsFrames, SqlJsEngine,
