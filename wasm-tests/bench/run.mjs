@@ -5,6 +5,7 @@ import { join, resolve } from 'node:path';
 import { BVHLoader } from 'three/examples/jsm/loaders/BVHLoader.js';
 import { ROOT, openSite } from '../e2e/harness.mjs';
 import { runAll, runParse, format } from './cases.mjs';
+import { runContacts } from './contacts.mjs';
 
 const DATA = resolve(process.env.FEWIMU_DATA ?? join(ROOT, '../shared/data'));
 const FILES = {
@@ -14,6 +15,7 @@ const FILES = {
   c3d: 'vicon_nexus_c3d_csv_pair/markers_analogs.c3d',
   trc: 'opensim_trc/gait2354_subject01/subject01_walk1.trc',
   awinda: 'voisard2023_ipol_gait_imu/GaitData/6-1_lb.txt',
+  lowerBack: 'voisard2023_ipol_gait_imu/GaitData/1-1_lb.txt',
 };
 const haveData = Object.values(FILES).every((f) => existsSync(join(DATA, f)));
 const files = haveData ? Object.fromEntries(Object.entries(FILES).map(([k, f]) => [k, new Uint8Array(readFileSync(join(DATA, f)))])) : null;
@@ -23,6 +25,7 @@ const fewimu = await import(join(ROOT, 'pkg/node.js'));
 const nodeRows = runAll(fewimu, () => performance.now());
 console.log(format(nodeRows, `wasm in Node ${process.version} (median of 15 runs)`));
 if (files) console.log(format(runParse(fewimu, files, BVHLoader, () => performance.now()), `parsing, wasm in Node ${process.version} (median of 9 runs)`));
+if (files) console.log(format(runContacts(fewimu, files.lowerBack, () => performance.now()), `ground contacts, wasm in Node ${process.version} (median of 5 runs)`));
 
 writeFileSync(
   join(ROOT, 'wasm-tests/bench/index.html'),
@@ -32,9 +35,11 @@ writeFileSync(
 import init, * as fewimu from '../../pkg/fewimu.js';
 import { BVHLoader } from '../../node_modules/three/examples/jsm/loaders/BVHLoader.js';
 import { runAll, runParse, format } from './cases.mjs';
+import { runContacts } from './contacts.mjs';
 await init();
 window.rows = runAll(fewimu, () => performance.now());
 window.runParse = (files) => runParse(fewimu, files, BVHLoader, () => performance.now());
+window.runContacts = (bytes) => runContacts(fewimu, bytes, () => performance.now());
 document.getElementById('out').textContent = format(window.rows, 'wasm in this browser');
 </script>`,
 );
@@ -51,6 +56,8 @@ try {
       return window.runParse(decoded);
     }, b64);
     console.log(format(rows, `parsing, wasm in headless Chromium ${version} (median of 9 runs)`));
+    const contacts = await site.page.evaluate((encoded) => window.runContacts(Uint8Array.from(atob(encoded), (c) => c.charCodeAt(0))), b64.lowerBack);
+    console.log(format(contacts, `ground contacts, wasm in headless Chromium ${version} (median of 5 runs)`));
   }
 } finally {
   await site.close();
