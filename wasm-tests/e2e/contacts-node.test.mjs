@@ -187,7 +187,9 @@ test('bad input throws an Error that names the export and the cause', (t) => {
   fail(() => fewimu.reassignedSpectrogram(100, acc.subarray(0, 4)), /^reassignedSpectrogram: /);
   fail(() => fewimu.voisardReference('{"TrialBoundaries": [1]}', 100), /^voisardReference: the labels have no TrialBoundaries \[start, end\]/);
   fail(() => fewimu.voisardReference('not json', 100), /^voisardReference: the labels are not JSON/);
-  fail(() => new fewimu.TrunkRecording(100, new Float32Array([NaN, 1, 2]), new Float32Array([1, 2, 3])), /^TrunkRecording: acceleration: /);
+  fail(() => new fewimu.TrunkRecording(100, new Float32Array([NaN, 1, 2]), new Float32Array([1, 2, 3])), /^TrunkRecording: the acceleration's x axis has no value at all \(every sample is NaN\)/);
+  fail(() => new fewimu.TrunkRecording(100, acc, gyr.map((v, i) => (i % 3 === 2 ? NaN : v))), /^TrunkRecording: the gyroscope's z axis has no value at all/);
+  fail(() => new fewimu.TrunkRecording(100, acc.map((v, i) => (i === 7 ? Infinity : v)), gyr), /^TrunkRecording: acceleration: /);
   // Gaps are filled by the TrunkRecording, not silently by the detector.
   const gappy = acc.slice();
   gappy.fill(NaN, 30, 60);

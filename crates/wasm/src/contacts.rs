@@ -115,6 +115,20 @@ impl JsTrunk {
         mut gyr: Vec<f32>,
     ) -> Result<JsTrunk, JsError> {
         let mut filled = 0;
+        for (name, v) in [("acceleration", &acc), ("gyroscope", &gyr)] {
+            // A channel without a single value is no gap: say so plainly.
+            if let Some(axis) =
+                (0..3).find(|&k| v.len() >= 3 && v.iter().skip(k).step_by(3).all(|x| x.is_nan()))
+            {
+                return Err(js_error(
+                    function,
+                    format!(
+                        "the {name}'s {} axis has no value at all (every sample is NaN)",
+                        ["x", "y", "z"][axis]
+                    ),
+                ));
+            }
+        }
         for (name, v) in [("acceleration", &mut acc), ("gyroscope", &mut gyr)] {
             filled += fewimu_signal::interpolate_gaps(v, 3)
                 .map_err(|e| js_error(function, format!("{name}: {e}")))?;
