@@ -11,6 +11,7 @@ import initSqlJs from 'sql.js';
 import sqlWasmUrl from 'sql.js/dist/sql-wasm-browser.wasm?url';
 import * as database from './db.js';
 import * as player from './player.js';
+import * as contacts from './contacts.js';
 import { compileWasm } from './wasm-loader.js';
 
 /** @type {{SQL: any} | null} */
@@ -159,6 +160,21 @@ const actions = {
   async exportBvh(payload) {
     await ready();
     return player.exportBvh(database.currentDb(), fewimu, payload);
+  },
+
+  /** The database's IMU recordings the Analysis view can run on. */
+  async contactsSources() {
+    await ready();
+    return contacts.sources(database.currentDb());
+  },
+
+  /** payload: see contacts.analyse; the plotted arrays are transferred. A file needs no
+   * database, so only a database source waits for it. */
+  async contactsAnalyse(payload, ctx) {
+    if (payload?.source?.kind === 'db') await ready();
+    else await ensureEngine();
+    const out = contacts.analyse(payload?.source?.kind === 'db' ? database.currentDb() : null, fewimu, payload, ctx);
+    return out && new Transfer(out.result, out.buffers);
   },
 
   async demoWalk({ frames = 600, rateHz = 60 } = {}) {

@@ -1,0 +1,270 @@
+// The Analysis view's side of the worker: ground contacts from one lower-trunk IMU.
+// A recording comes from a file (any IMU text the Rust readers know: `readImu` →
+// `trunkOfImu`, gaps filled) or from the open database (`xsens_data` / `imu_data` rows →
+// `TrunkRecording`); an optional Voisard `<s>-<t>.json` gives the ground truth. The wasm
+// detector runs here, and everything the page plots leaves as flat typed arrays
+// (transferred): the input signal (decimated to an envelope for very long recordings),
+// the reassigned spectrogram's points (strongest last, thinned to the strongest when
+// there are very many), run-length contact states per foot, steps and the summary.
+
+/** Forward axes of the two mountings the shared data uses (docs/contacts.md). */
+export const FORWARD_AXES = {
+  xsens: [0, 0, -1], // an Xsens MTw flat on the lower back: its z axis points backwards
+  mobilised: [0, 0, 1], // Mobilise-D: x up, y medio-lateral, z forward
+};
+/** Most points of the input plot; longer recordings become a min/max envelope. */
+export const MAX_SIGNAL_POINTS = 200_000;
+/** Most spectrogram points sent to the page; the strongest are kept. */
+export const MAX_SPECTROGRAM_POINTS = 150_000;
+/** The spectrogram plot's frequency range, Hz (steps and their first harmonics). */
+export const MAX_PLOT_HZ = 6;
+
+const ACTORS = `(SELECT group_concat(a.name, ', ') FROM actors_motion am JOIN actors a ON a.id = am.actor_id WHERE am.motion_id = f.motion_id)`;
+
+/** The end of an imported file's path that tells takes apart: `HA_001/…_lowerback_imu.csv`
+ * (Mobilise-D's participants share take names), `GaitData/1-1_lb.txt`. */
+export function shortPath(path) {
+  return String(path ?? '').split(/[\\/]/).filter((p) => p && p !== 'derived_csv').slice(-2).join('/');
+}
+
+/** IMU recordings of the open database, lower-back sensors first:
+ * `{table, id, motion, actors, path, sensor, joint, frames, rateHz, gyroscope}`. */
+export function sources(db) {
+  const sql = `SELECT * FROM (
+    SELECT 'xsens_file' AS tbl, f.id, m.name AS motion, ${ACTORS} AS actors, f.path, i.name AS sensor,
+           (SELECT j.name FROM name_map n JOIN joints j ON j.id = n.joint_id WHERE n.file_id = f.id LIMIT 1) AS joint,
+           f.frame_count, f.frame_rate,
+           (SELECT gyr_x_rads IS NOT NULL FROM xsens_data d WHERE d.file_id = f.id LIMIT 1) AS gyroscope
+      FROM xsens_file f JOIN motion m ON m.id = f.motion_id
+      LEFT JOIN xsens_info i ON i.id = (SELECT sensor_id FROM xsens_data d WHERE d.file_id = f.id LIMIT 1)
+    UNION ALL
+    SELECT 'imu_file', f.id, m.name, ${ACTORS}, f.path, s.device,
+           (SELECT j.name FROM imu_data d JOIN joints j ON j.id = d.joint_id WHERE d.file_id = f.id LIMIT 1),
+           f.frame_count, f.frame_rate,
+           (SELECT gyr_x_rads IS NOT NULL FROM imu_data d WHERE d.file_id = f.id LIMIT 1)
+      FROM imu_file f JOIN motion m ON m.id = f.motion_id
+      LEFT JOIN imu_sensor s ON s.id = (SELECT sensor_id FROM imu_data d WHERE d.file_id = f.id LIMIT 1)
+    ) ORDER BY joint IS NOT 'lowerback', tbl, path`;
+  const out = [];
+  const st = db.prepare(sql);
+  try {
+    while (st.step()) {
+      const [table, id, motion, actors, path, sensor, joint, frames, rateHz, gyroscope] = st.get();
+      out.push({ table, id, motion, actors: actors ?? '', path: shortPath(path), sensor: sensor ?? '', joint: joint ?? '', frames, rateHz, gyroscope: gyroscope === 1 });
+    }
+  } finally {
+    st.free();
+  }
+  return out;
+}
+
+/** A take's acceleration and angular velocity from its rows, NaN where NULL. */
+function rowsTrunk(db, fewimu, { table, id }) {
+  const data = { xsens_file: 'xsens_data', imu_file: 'imu_data' }[table];
+  if (!data) throw new Error(`no IMU table '${table}' (xsens_file or imu_file)`);
+  const info = db.exec(`SELECT f.frame_count, f.frame_rate, f.path FROM ${table} f WHERE f.id = ?`, [id])[0];
+  if (!info) throw new Error(`${table} ${id} is not in the open database`);
+  const [frames, rateHz, path] = info.values[0];
+  const acc = new Float32Array(3 * frames).fill(NaN);
+  const gyr = new Float32Array(3 * frames).fill(NaN);
+  const st = db.prepare(`SELECT frame, acc_x_mps2, acc_y_mps2, acc_z_mps2, gyr_x_rads, gyr_y_rads, gyr_z_rads FROM ${data} WHERE file_id = ? ORDER BY frame`);
+  let gyroValues = 0;
+  try {
+    st.bind([id]);
+    while (st.step()) {
+      const r = st.get();
+      const f = r[0];
+      if (f < 0 || f >= frames) continue;
+      for (let k = 0; k < 3; k++) {
+        if (r[1 + k] !== null) acc[3 * f + k] = r[1 + k];
+        if (r[4 + k] !== null) {
+          gyr[3 * f + k] = r[4 + k];
+          gyroValues++;
+        }
+      }
+    }
+  } finally {
+    st.free();
+  }
+  const name = `${shortPath(path)} (${table} ${id})`;
+  if (gyroValues === 0) throw new Error(`${name} has no gyroscope values: left/right needs the trunk's angular velocity`);
+  const trunk = new fewimu.TrunkRecording(rateHz, acc, gyr);
+  const xsens = table === 'xsens_file';
+  return { trunk, name, format: xsens ? 'Xsens (database)' : 'IMU (database)', mounting: xsens ? 'xsens' : 'mobilised', warnings: [] };
+}
+
+/** A file's acceleration and angular velocity through the Rust readers. */
+function fileTrunk(fewimu, { bytes, name }) {
+  const format = fewimu.detectFormat(bytes) ?? 'unknown format';
+  let rec;
+  try {
+    rec = fewimu.readImu(bytes);
+  } catch (err) {
+    throw new Error(`${name}: ${err.message}`);
+  }
+  try {
+    const trunk = fewimu.trunkOfImu(rec);
+    return { trunk, name, format, mounting: /^Xsens/.test(format) ? 'xsens' : 'mobilised', warnings: rec.warnings, missing: rec.missingSamples };
+  } catch (err) {
+    throw new Error(`${name}: ${err.message}`);
+  } finally {
+    rec.free();
+  }
+}
+
+/** Run-length states: `[start, end, state, …]` (end exclusive); runs of `skip` left out. */
+export function runs(states, skip = -1) {
+  const out = [];
+  let start = 0;
+  for (let i = 1; i <= states.length; i++) {
+    if (i === states.length || states[i] !== states[start]) {
+      if (states[start] !== skip) out.push(start, i, states[start]);
+      start = i;
+    }
+  }
+  return Uint32Array.from(out);
+}
+
+/**
+ * The input plot: time, ‖a‖ − g and the dynamic vertical acceleration per sample, or
+ * for more than `max` samples a min/max envelope per bucket (both curves keep every
+ * peak, so steps still show).
+ */
+export function signalSeries(acc, vertical, rateHz, max = MAX_SIGNAL_POINTS) {
+  const n = vertical.length;
+  const g = 9.80665;
+  const norm = (i) => Math.sqrt(acc[3 * i] ** 2 + acc[3 * i + 1] ** 2 + acc[3 * i + 2] ** 2) - g;
+  if (n <= max) {
+    const t = new Float64Array(n);
+    const a = new Float32Array(n);
+    for (let i = 0; i < n; i++) {
+      t[i] = i / rateHz;
+      a[i] = norm(i);
+    }
+    return { t, norm: a, vertical, decimated: 1 };
+  }
+  const per = Math.ceil((2 * n) / max);
+  const buckets = Math.ceil(n / per);
+  const t = new Float64Array(2 * buckets);
+  const a = new Float32Array(2 * buckets);
+  const v = new Float32Array(2 * buckets);
+  for (let b = 0; b < buckets; b++) {
+    const lo = b * per;
+    const hi = Math.min(n, lo + per);
+    let aMin = Infinity, aMax = -Infinity, vMin = Infinity, vMax = -Infinity;
+    for (let i = lo; i < hi; i++) {
+      const x = norm(i);
+      if (x < aMin) aMin = x;
+      if (x > aMax) aMax = x;
+      if (vertical[i] < vMin) vMin = vertical[i];
+      if (vertical[i] > vMax) vMax = vertical[i];
+    }
+    t[2 * b] = lo / rateHz;
+    t[2 * b + 1] = (hi - 1) / rateHz;
+    a[2 * b] = aMin;
+    a[2 * b + 1] = aMax;
+    v[2 * b] = vMin;
+    v[2 * b + 1] = vMax;
+  }
+  return { t, norm: a, vertical: v, decimated: per };
+}
+
+/** Spectrogram points below `maxHz`, weakest first; the strongest `max` when more. */
+export function spectrogramPoints(times, freqs, dbs, { maxHz = MAX_PLOT_HZ, max = MAX_SPECTROGRAM_POINTS } = {}) {
+  const idx = [];
+  for (let i = 0; i < freqs.length; i++) if (freqs[i] <= maxHz) idx.push(i);
+  idx.sort((a, b) => dbs[a] - dbs[b]);
+  const keep = idx.length > max ? idx.slice(idx.length - max) : idx;
+  const t = new Float32Array(keep.length);
+  const f = new Float32Array(keep.length);
+  const db = new Float32Array(keep.length);
+  keep.forEach((k, i) => {
+    t[i] = times[k];
+    f[i] = freqs[k];
+    db[i] = dbs[k];
+  });
+  return { t, f, db, total: freqs.length, inBand: idx.length };
+}
+
+/**
+ * Runs the detector. payload: `{source: {kind: 'file', bytes, name} | {kind: 'db', table,
+ * id}, labels?: {text, name}, method: 'gait' | 'dissertation', forwardAxis: [x, y, z] |
+ * 'auto', floorDb?}`. Returns `{result, buffers}`.
+ */
+export function analyse(db, fewimu, { source, labels, method = 'gait', forwardAxis = 'auto', floorDb = -20 }, ctx) {
+  const got = source?.kind === 'db' ? rowsTrunk(db, fewimu, source) : source?.kind === 'file' ? fileTrunk(fewimu, source) : null;
+  if (!got) throw new Error('choose a recording: a file, or an IMU recording of the database');
+  const { trunk } = got;
+  let contacts, reference, spectrum;
+  try {
+    const axis = forwardAxis === 'auto' ? FORWARD_AXES[got.mounting] : forwardAxis;
+    const rateHz = trunk.rateHz;
+    const acc = trunk.acc;
+    const gyr = trunk.gyr;
+    contacts = fewimu.detectContacts(rateHz, acc, gyr, method, new Float32Array(axis));
+    if (ctx?.isCancelled()) return null;
+    const frames = contacts.frames;
+    // The analysis view always shows the reassigned spectrogram (Fig. 3.3): the method's
+    // own points, or computed for it when the step detector ran.
+    let times, freqs, dbs;
+    if (method === 'dissertation' && floorDb === -20) {
+      times = contacts.reassignedTimesS;
+      freqs = contacts.reassignedFreqsHz;
+      dbs = contacts.reassignedIntensitiesDb;
+    } else {
+      spectrum = fewimu.reassignedSpectrogram(rateHz, acc, floorDb);
+      times = spectrum.timesS;
+      freqs = spectrum.freqsHz;
+      dbs = spectrum.intensitiesDb;
+    }
+    const points = spectrogramPoints(times, freqs, dbs);
+    const signal = signalSeries(acc, contacts.vertical, rateHz);
+    const detected = { left: runs(contacts.left), right: runs(contacts.right) };
+    const stepIc = contacts.stepIc;
+    const stepFoot = contacts.stepFoot;
+    const summary = {
+      steps: contacts.steps,
+      cadenceStepsPerMin: contacts.cadenceStepsPerMin,
+      reliablePct: 100 * contacts.reliableShare,
+    };
+    let truth = null;
+    if (labels) {
+      try {
+        reference = fewimu.voisardReference(labels.text, frames);
+      } catch (err) {
+        throw new Error(`${labels.name}: ${err.message}`);
+      }
+      summary.metrics = fewimu.evaluateContacts(contacts, reference);
+      // 0 is "not labelled" in a reference: nothing to draw.
+      truth = { name: labels.name, left: runs(reference.left, 0), right: runs(reference.right, 0), icFrames: reference.icFrames, icFoot: reference.icFoot, regions: reference.regions };
+    }
+    const result = {
+      name: got.name,
+      format: got.format,
+      method,
+      forwardAxis: Array.from(axis),
+      rateHz,
+      frames,
+      durationS: frames / rateHz,
+      filledValues: trunk.filledValues,
+      missingSamples: got.missing ?? null,
+      warnings: got.warnings,
+      signal,
+      points,
+      floorDb,
+      detected,
+      stepIc,
+      stepFoot,
+      truth,
+      summary,
+    };
+    const buffers = [signal.t, signal.norm, signal.vertical, points.t, points.f, points.db, detected.left, detected.right, stepIc, stepFoot];
+    if (truth) buffers.push(truth.left, truth.right, truth.icFrames, truth.icFoot, truth.regions);
+    return { result, buffers: buffers.map((b) => b.buffer) };
+  } finally {
+    trunk.free();
+    contacts?.free();
+    reference?.free();
+    spectrum?.free();
+  }
+}
