@@ -250,7 +250,8 @@ export function mountAnalysis(root, bridge = window.fewimu?.bridge) {
 
   let syncing = false;
   function syncX(u, key) {
-    if (key !== 'x' || syncing) return;
+    // Not while a chart is being built: its first scale is everyone's already.
+    if (key !== 'x' || syncing || u.status !== 1) return;
     syncing = true;
     for (const c of charts) if (c !== u) c.setScale('x', { min: u.scales.x.min, max: u.scales.x.max });
     syncing = false;
@@ -294,23 +295,45 @@ export function mountAnalysis(root, bridge = window.fewimu?.bridge) {
     });
   }
 
-  /** The reassigned points, binned by intensity so each colour is set once. */
+  /**
+   * The reassigned points, weakest first, written as pixels into an image the size of
+   * the plotting area and composited over the grid in one call: 150 000 points cost a
+   * few milliseconds instead of a canvas call each.
+   */
+  const BIN_RGBA = new Uint32Array(BIN_COLORS.map((c) => {
+    const [r, g, b] = c.match(/\d+/g).map(Number);
+    return ((255 << 24) | (b << 16) | (g << 8) | r) >>> 0; // little-endian RGBA
+  }));
+  let pointCanvas = null;
   function drawPoints(u, r) {
     const { t, f, db } = r.points;
-    clipped(u, (ctx) => {
-      const { min, max } = u.scales.x;
-      const span = -r.floorDb;
-      const size = Math.max(1.5, Math.min(3, 3 - Math.log10(Math.max(1, t.length)) / 3)) * devicePixelRatio;
-      const bins = Array.from({ length: BINS }, () => []);
-      for (let i = 0; i < t.length; i++) {
-        if (t[i] < min || t[i] > max) continue;
-        bins[Math.min(BINS - 1, Math.max(0, Math.floor(((db[i] + span) / span) * BINS)))].push(i);
+    const { ctx, bbox: bb } = u;
+    const w = Math.round(bb.width);
+    const hgt = Math.round(bb.height);
+    if (w <= 0 || hgt <= 0) return;
+    const { min, max } = u.scales.x;
+    const fMax = u.scales.y.max;
+    const sx = w / (max - min);
+    const sy = hgt / fMax;
+    const span = -r.floorDb;
+    const size = Math.max(2, Math.round((t.length > 20_000 ? 2 : 3) * devicePixelRatio));
+    const image = new ImageData(w, hgt);
+    const px = new Uint32Array(image.data.buffer);
+    for (let i = 0; i < t.length; i++) {
+      const x0 = Math.round((t[i] - min) * sx - size / 2);
+      const y0 = Math.round(hgt - f[i] * sy - size / 2);
+      if (x0 + size <= 0 || x0 >= w || y0 + size <= 0 || y0 >= hgt) continue;
+      const color = BIN_RGBA[Math.min(BINS - 1, Math.max(0, Math.floor(((db[i] + span) / span) * BINS)))];
+      for (let y = Math.max(0, y0); y < Math.min(hgt, y0 + size); y++) {
+        const row = y * w;
+        for (let x = Math.max(0, x0); x < Math.min(w, x0 + size); x++) px[row + x] = color;
       }
-      bins.forEach((list, b) => {
-        ctx.fillStyle = BIN_COLORS[b];
-        for (const i of list) ctx.fillRect(u.valToPos(t[i], 'x', true) - size / 2, u.valToPos(f[i], 'y', true) - size / 2, size, size);
-      });
-    });
+    }
+    pointCanvas ??= document.createElement('canvas');
+    pointCanvas.width = w;
+    pointCanvas.height = hgt;
+    pointCanvas.getContext('2d').putImageData(image, 0, 0);
+    ctx.drawImage(pointCanvas, Math.round(bb.left), Math.round(bb.top));
   }
 
   /** Diagonal hatching: the truth's frames without a label (outside the trial). */
@@ -558,6 +581,7 @@ export function mountAnalysis(root, bridge = window.fewimu?.bridge) {
   return {
     run,
     take,
+    redraw: drawCharts,
     get result() {
       return result;
     },

@@ -169,21 +169,54 @@ export function signalSeries(acc, vertical, rateHz, max = MAX_SIGNAL_POINTS) {
   return { t, norm: a, vertical: v, decimated: per };
 }
 
-/** Spectrogram points below `maxHz`, weakest first; the strongest `max` when more. */
+/**
+ * Spectrogram points below `maxHz`, weakest first; the strongest `max` when more. A
+ * counting sort on the intensity quantised to 1/64 dB (the plot's colours are far
+ * coarser), so an hour of walking (≈ 2 M points) takes milliseconds, not a sort.
+ */
 export function spectrogramPoints(times, freqs, dbs, { maxHz = MAX_PLOT_HZ, max = MAX_SPECTROGRAM_POINTS } = {}) {
-  const idx = [];
-  for (let i = 0; i < freqs.length; i++) if (freqs[i] <= maxHz) idx.push(i);
-  idx.sort((a, b) => dbs[a] - dbs[b]);
-  const keep = idx.length > max ? idx.slice(idx.length - max) : idx;
-  const t = new Float32Array(keep.length);
-  const f = new Float32Array(keep.length);
-  const db = new Float32Array(keep.length);
-  keep.forEach((k, i) => {
-    t[i] = times[k];
-    f[i] = freqs[k];
-    db[i] = dbs[k];
-  });
-  return { t, f, db, total: freqs.length, inBand: idx.length };
+  let lo = 0;
+  for (let i = 0; i < dbs.length; i++) if (freqs[i] <= maxHz && dbs[i] < lo) lo = dbs[i];
+  const K = Math.max(1, Math.ceil(-lo * 64) + 1);
+  const bucket = (i) => Math.min(K - 1, Math.max(0, Math.floor((dbs[i] - lo) * 64)));
+  const counts = new Uint32Array(K);
+  let inBand = 0;
+  for (let i = 0; i < freqs.length; i++) {
+    if (freqs[i] > maxHz) continue;
+    counts[bucket(i)]++;
+    inBand++;
+  }
+  // The weakest buckets that do not fit are dropped, and the weakest points of the
+  // bucket on the edge (in the arrays' order).
+  const keep = Math.min(inBand, max);
+  let skip = inBand - keep;
+  const start = new Uint32Array(K);
+  const room = new Uint32Array(K);
+  let at = 0;
+  for (let k = 0; k < K; k++) {
+    const drop = Math.min(skip, counts[k]);
+    skip -= drop;
+    room[k] = counts[k] - drop;
+    start[k] = at;
+    at += room[k];
+  }
+  const t = new Float32Array(keep);
+  const f = new Float32Array(keep);
+  const db = new Float32Array(keep);
+  const skipped = new Uint32Array(K);
+  for (let i = 0; i < freqs.length; i++) {
+    if (freqs[i] > maxHz) continue;
+    const k = bucket(i);
+    if (skipped[k] < counts[k] - room[k]) {
+      skipped[k]++;
+      continue;
+    }
+    const j = start[k]++;
+    t[j] = times[i];
+    f[j] = freqs[i];
+    db[j] = dbs[i];
+  }
+  return { t, f, db, total: freqs.length, inBand };
 }
 
 /**
