@@ -16,6 +16,8 @@ Run (from the repo root):
 
     --data DIR   the data folder (default: $FEWIMU_DATA, else ../shared/data relative to the repo root)
     --json       print one JSON object instead of a table
+    --context bout|whole  run the detectors once per walking bout (default, mobgap's convention) or
+                 once on the whole recording with detections filtered to the bouts (as fewimu's eval)
     --ours FILE  a JSON object with the same metric keys (`fewimu contacts eval --json`), printed as an
                  extra row (and under "ours" in the JSON output)
 
@@ -297,7 +299,7 @@ def in_any_region(t, regions):
     return any(a / FS <= t <= b / FS for a, b in regions)
 
 
-def evaluate(trials, keep_matches=False, repeat=5):
+def evaluate(trials, keep_matches=False, repeat=5, context="bout"):
     systems = sorted({t["reference_system"] for t in trials})
     # warm-up (untimed): imports, pretrained model loading, numba/pywt caches
     warm = trials[0]
@@ -311,7 +313,10 @@ def evaluate(trials, keep_matches=False, repeat=5):
             det_per_trial = []
             for tr in sys_trials:
                 det = {k: [] for k in LR_CLASSIFIERS}
-                for start, end in tr["regions"]:
+                # "bout": once per evaluation region (mobgap's own convention); "whole": once on the
+                # whole recording, detections then filtered to the regions (what fewimu's eval does).
+                runs = tr["regions"] if context == "bout" else [(0, len(tr["imu"]) - 1)]
+                for start, end in runs:
                     for k, v in run_region(icd_cls, LR_CLASSIFIERS, tr["imu"], start, end, timers, repeat).items():
                         det[k].extend(v)
                 det_per_trial.append(det)
@@ -390,10 +395,12 @@ def main():
     ap.add_argument("--ours", help="JSON object with the same metric keys, shown as an extra row")
     ap.add_argument("--repeat", type=int, default=5, help="time each call this often, keep the fastest")
     ap.add_argument("--matches", action="store_true", help="include each trial's 0.5 s matches in the JSON")
+    ap.add_argument("--context", choices=["bout", "whole"], default="bout",
+                    help="run the detectors per walking bout (mobgap's convention) or on the whole recording")
     args = ap.parse_args()
 
     trials = (load_voisard if args.dataset == "voisard" else load_mobgap)(Path(args.data))
-    systems, rows = evaluate(trials, keep_matches=args.matches, repeat=args.repeat)
+    systems, rows = evaluate(trials, keep_matches=args.matches, repeat=args.repeat, context=args.context)
 
     ours = None
     if args.ours:
@@ -405,7 +412,7 @@ def main():
         ours["trials"] = o.get("trials", [])
 
     if args.json:
-        out = {"dataset": args.dataset, "reference_systems": systems, "detectors": rows}
+        out = {"dataset": args.dataset, "context": args.context, "reference_systems": systems, "detectors": rows}
         if ours:
             out["ours"] = ours
         json.dump(out, sys.stdout, indent=1)

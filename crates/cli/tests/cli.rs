@@ -476,8 +476,9 @@ fn contacts_eval_reports_every_metric_and_beats_the_peers_on_the_shared_data() {
     assert!(f(&v, "ic_f1_100ms") > 0.927, "{v}");
     assert!(f(&v, "median_timing_error_s") <= 0.03);
     assert!(f(&v, "lr_classified_pct") > 85.0);
-    // Mobilise-D lab trials, both references: mobgap's best 0.888 / 0.642.
-    for (reference, f5, f1) in [("indip", 0.883, 0.556), ("stereophoto", 0.888, 0.642)] {
+    // Mobilise-D lab trials, both references: mobgap's best, run per bout or on the whole
+    // recording (`--context`), whichever is higher.
+    for (reference, f5, f1) in [("indip", 0.883, 0.601), ("stereophoto", 0.896, 0.677)] {
         let m = contacts_eval(
             "mobgap",
             "mobgap_tvs_lab_example",
