@@ -179,7 +179,7 @@ test('bad input throws an Error that names the export and the cause', (t) => {
   fail(() => fewimu.detectContacts(100, acc, new Float32Array(0)), /^detectContacts: the gyroscope is absent: left\/right needs the trunk's angular velocity/);
   fail(() => fewimu.detectContacts(100, acc, new Float32Array(3 * n)), /^detectContacts: the gyroscope is zero throughout/);
   fail(() => fewimu.detectContacts(100, acc, gyr.subarray(0, 3 * (n - 10))), /^detectContacts: the acceleration has 600 samples but the gyroscope 590/);
-  fail(() => fewimu.detectContacts(100, acc.subarray(0, 3 * 200), gyr.subarray(0, 3 * 200)), /^detectContacts: 200 samples are fewer than/);
+  fail(() => fewimu.detectContacts(100, acc.subarray(0, 3 * 200), gyr.subarray(0, 3 * 200)), /^detectContacts: 2\.00 s recorded \(200 samples at 100 Hz\): the detectors need at least 3 s/);
   fail(() => fewimu.detectContacts(100, acc.map((v) => v / 9.81), gyr), /^detectContacts: the mean acceleration magnitude is 1\.0\d\d m\/s², not gravity/);
   fail(() => fewimu.detectContacts(100, acc, gyr, 'wavelets'), /^detectContacts: method must be 'gait' or 'dissertation', got 'wavelets'/);
   fail(() => fewimu.detectContacts(100, acc, gyr, 'gait', new Float32Array([0, 1])), /^detectContacts: forwardAxis must be 3 numbers/);

@@ -214,7 +214,7 @@ test('bad files show their error plainly: no gyroscope, not an IMU file, too sho
   assert.match(await bad(garbage), /^notes\.txt: readImu: /);
   const short = join(scratch, 'short_lb.txt');
   writeFileSync(short, readFileSync(IMU, 'utf8').split('\n').slice(0, 202).join('\n'));
-  assert.match(await bad(short), /^detectContacts: 200 samples are fewer than one analysis window of 300/);
+  assert.match(await bad(short), /^detectContacts: 2\.00 s recorded \(200 samples at 100 Hz\): the detectors need at least 3 s/);
   const noGyro = join(scratch, 'nan-gyro_lb.txt');
   writeFileSync(noGyro, readFileSync(IMU, 'utf8').split('\n').map((l, i) => (i >= 2 && l ? l.split('\t').map((v, k) => (k >= 4 && k <= 6 ? 'NaN' : v)).join('\t') : l)).join('\n'));
   assert.match(await bad(noGyro), /trunkOfImu: the gyroscope's x axis has no value at all \(every sample is NaN\)/);

@@ -75,7 +75,7 @@ async function start() {
     app.sections.library = mountLibrary(document.getElementById('library'), bridge, info);
     app.sections.viewer = await mountViewer(document.getElementById('viewer'), bridge);
     app.sections.sensors = mountSensors(document.getElementById('sensors'));
-    app.sections.analysis = mountAnalysis(document.getElementById('analysis'));
+    app.sections.analysis = mountAnalysis(document.getElementById('analysis'), bridge);
     document.body.dataset.ready = 'true';
     return info;
   })();

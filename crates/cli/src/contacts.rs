@@ -277,46 +277,23 @@ fn voisard_trials(root: &Path) -> Result<Vec<(String, PathBuf, PathBuf)>, Error>
 fn voisard_reference(path: &Path, frames: usize) -> Result<Reference, Error> {
     let labels = lenient_json(path)?;
     let bad = |what: &str| Error::Usage(format!("{}: {what}", path.display()));
-    let (a, b) =
+    let trial =
         pair(&labels["TrialBoundaries"]).ok_or_else(|| bad("no TrialBoundaries [start, end]"))?;
-    let b = b.min(frames.saturating_sub(1));
-    let mut r = Reference {
-        regions: vec![(a, b)],
-        left: vec![None; frames],
-        right: vec![None; frames],
-        ..Reference::default()
-    };
-    for f in a..=b {
-        r.left[f] = Some(true);
-        r.right[f] = Some(true);
-    }
-    for (key, foot) in [
-        ("LeftFootEvents", Foot::Left),
-        ("RightFootEvents", Foot::Right),
-    ] {
+    let mut swings = Vec::new();
+    for key in ["LeftFootEvents", "RightFootEvents"] {
         let list = labels[key]
             .as_array()
             .ok_or_else(|| bad(&format!("no {key} list")))?;
+        let mut foot = Vec::with_capacity(list.len());
         for iv in list {
-            let (s, e) =
-                pair(iv).ok_or_else(|| bad(&format!("{key}: {iv} is not [start, end]")))?;
-            // Spurious events after the walk lie outside the trial: ignored.
-            if s < a || e > b || e <= s {
-                continue;
-            }
-            r.ics.push((e as f64, foot));
-            let states = if foot == Foot::Left {
-                &mut r.left
-            } else {
-                &mut r.right
-            };
-            for st in &mut states[s..e] {
-                *st = Some(false);
-            }
+            foot.push(pair(iv).ok_or_else(|| bad(&format!("{key}: {iv} is not [start, end]")))?);
         }
+        swings.push(foot);
     }
-    r.ics.sort_by(|x, y| x.0.total_cmp(&y.0));
-    Ok(r)
+    // Swings not entirely inside the trial (spurious events after the walk) are ignored.
+    Ok(Reference::from_swings(
+        frames, trial, &swings[0], &swings[1],
+    ))
 }
 
 /// The Mobilise-D trials of `root`: `(name, imu csv, events csv)`.

@@ -520,7 +520,9 @@ fn contacts_detect_names_the_file_and_the_cause() {
     let out = fewimu(&["contacts", "detect", p.to_str().unwrap()]);
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(
-        err.contains("short.txt: 100 samples are fewer than one analysis window of 300"),
+        err.contains(
+            "short.txt: 1.00 s recorded (100 samples at 100 Hz): the detectors need at least 3 s"
+        ),
         "{err}"
     );
     if let Some(dir) = data_dir() {

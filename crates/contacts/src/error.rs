@@ -20,6 +20,21 @@ pub enum Error {
         /// Samples needed.
         window: usize,
     },
+    /// A recording too short for the detectors.
+    #[error(
+        "{seconds:.2} s recorded ({samples} samples at {rate_hz} Hz): the detectors need at \
+         least {needed_s} s"
+    )]
+    RecordingTooShort {
+        /// Samples given.
+        samples: usize,
+        /// Their rate, Hz.
+        rate_hz: f64,
+        /// Their duration, s.
+        seconds: f64,
+        /// The shortest recording accepted, s.
+        needed_s: f64,
+    },
     /// A NaN or infinite sample.
     #[error("sample {index} is {value}, not a finite number")]
     NotFinite {

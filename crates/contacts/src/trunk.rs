@@ -66,9 +66,11 @@ impl<'a> TrunkImu<'a> {
         }
         let needed = (MIN_DURATION_S * rate_hz).ceil() as usize;
         if na < needed {
-            return Err(Error::TooShort {
+            return Err(Error::RecordingTooShort {
                 samples: na,
-                window: needed,
+                rate_hz,
+                seconds: na as f64 / rate_hz,
+                needed_s: MIN_DURATION_S,
             });
         }
         for (channel, v) in [("acceleration", acc_xyz_mps2), ("gyroscope", gyr_xyz_radps)] {

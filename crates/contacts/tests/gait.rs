@@ -271,7 +271,7 @@ fn bad_input_gets_a_clear_error_never_an_all_unreliable_result() {
     let msg = |r: Result<TrunkImu<'_>, Error>| r.unwrap_err().to_string();
     assert_eq!(
         msg(TrunkImu::new(100.0, &acc[..3 * 200], &gyr[..3 * 200])),
-        "200 samples are fewer than one analysis window of 300"
+        "2.00 s recorded (200 samples at 100 Hz): the detectors need at least 3 s"
     );
     assert!(msg(TrunkImu::new(10.0, &acc, &gyr)).starts_with("rate_hz = 10 is out of range"));
     assert!(msg(TrunkImu::new(f64::NAN, &acc, &gyr)).starts_with("rate_hz = NaN"));
