@@ -1,0 +1,147 @@
+//! The 56 per-step features of Table 4.4: the step's length (frames) and duration (s),
+//! then for each of the six axes (acc x, y, z, gyro x, y, z) nine statistics of the
+//! step's samples `x_1 … x_N`:
+//!
+//! | feature | definition |
+//! |---|---|
+//! | mean | Σ x / N |
+//! | std | √(Σ (x − mean)² / N) (population) |
+//! | min, max | |
+//! | rms | √(Σ x² / N) |
+//! | entropy | −Σ p log₂ p / log₂ N with p_i = x_i² / Σ x² (the energy distribution over the step, normalised to 0 … 1 by its maximum log₂ N) |
+//! | energy | Σ x² |
+//! | energy_ratio | the step's energy / the whole recording's energy on that axis |
+//! | max_fft_amplitude | max over k = 1 … ⌊N/2⌋ of 2 |X_k| / N (the amplitude of the strongest non-DC component) |
+//!
+//! The entropy's normalisation (by log₂ N, so steps of different lengths compare) is this
+//! crate's reading of the table; the features are otherwise as listed there.
+//! Acceleration-only and gyroscope-only sets keep the two step features and their three
+//! axes: 29 each ([`FeatureSet`]).
+
+use rustfft::num_complex::Complex64;
+use rustfft::FftPlanner;
+
+use crate::preprocess::Recording;
+
+/// The axes, in feature order.
+pub const AXES: [&str; 6] = ["acc_x", "acc_y", "acc_z", "gyr_x", "gyr_y", "gyr_z"];
+/// The statistics per axis, in feature order.
+pub const STATISTICS: [&str; 9] = [
+    "mean",
+    "std",
+    "min",
+    "max",
+    "rms",
+    "entropy",
+    "energy",
+    "energy_ratio",
+    "max_fft_amplitude",
+];
+/// Number of features.
+pub const FEATURES: usize = 2 + AXES.len() * STATISTICS.len();
+
+/// The 56 feature names, in column order: `step_length_frames`, `step_duration_s`, then
+/// `<axis>_<statistic>` axis by axis.
+pub static FEATURE_NAMES: std::sync::LazyLock<Vec<String>> = std::sync::LazyLock::new(|| {
+    let mut v = vec![
+        "step_length_frames".to_owned(),
+        "step_duration_s".to_owned(),
+    ];
+    for a in AXES {
+        for s in STATISTICS {
+            v.push(format!("{a}_{s}"));
+        }
+    }
+    v
+});
+
+/// Which features a model uses.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum FeatureSet {
+    /// All 56.
+    All,
+    /// The two step features and the acceleration's 27: 29.
+    Acceleration,
+    /// The two step features and the angular velocity's 27: 29.
+    Gyroscope,
+}
+
+impl FeatureSet {
+    /// Column indices of the set into the 56.
+    pub fn columns(self) -> Vec<usize> {
+        let per = STATISTICS.len();
+        let axes = match self {
+            FeatureSet::All => 0..6,
+            FeatureSet::Acceleration => 0..3,
+            FeatureSet::Gyroscope => 3..6,
+        };
+        let mut c = vec![0, 1];
+        for a in axes {
+            c.extend(2 + a * per..2 + (a + 1) * per);
+        }
+        c
+    }
+}
+
+/// The features of each step, `steps × 56` row-major.
+pub fn step_features(rec: &Recording, steps: &[(usize, usize)]) -> Vec<f64> {
+    let n = rec.samples();
+    let axis = |k: usize| -> Vec<f64> {
+        let (src, c) = if k < 3 {
+            (&rec.acc_mps2, k)
+        } else {
+            (&rec.gyr_radps, k - 3)
+        };
+        (0..n).map(|i| f64::from(src[3 * i + c])).collect()
+    };
+    let axes: Vec<Vec<f64>> = (0..6).map(axis).collect();
+    let total: Vec<f64> = axes.iter().map(|x| x.iter().map(|v| v * v).sum()).collect();
+    let mut planner = FftPlanner::<f64>::new();
+    let mut out = Vec::with_capacity(steps.len() * FEATURES);
+    for &(a, b) in steps {
+        let len = b - a;
+        out.push(len as f64);
+        out.push(len as f64 / rec.rate_hz);
+        let fft = planner.plan_fft_forward(len.max(1));
+        for (k, x) in axes.iter().enumerate() {
+            let s = &x[a..b];
+            let m = len as f64;
+            let mean = s.iter().sum::<f64>() / m;
+            let var = s.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / m;
+            let min = s.iter().copied().fold(f64::INFINITY, f64::min);
+            let max = s.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+            let energy: f64 = s.iter().map(|v| v * v).sum();
+            let entropy = if energy > 0.0 && len > 1 {
+                -s.iter()
+                    .map(|v| v * v / energy)
+                    .filter(|&p| p > 0.0)
+                    .map(|p| p * p.log2())
+                    .sum::<f64>()
+                    / m.log2()
+            } else {
+                0.0
+            };
+            let mut buf: Vec<Complex64> = s.iter().map(|&v| Complex64::new(v, 0.0)).collect();
+            fft.process(&mut buf);
+            let amp = (1..=len / 2)
+                .map(|i| 2.0 * buf[i].norm() / m)
+                .fold(0.0, f64::max);
+            out.extend([
+                mean,
+                var.sqrt(),
+                min,
+                max,
+                (energy / m).sqrt(),
+                entropy,
+                energy,
+                if total[k] > 0.0 {
+                    energy / total[k]
+                } else {
+                    0.0
+                },
+                amp,
+            ]);
+        }
+    }
+    out
+}
