@@ -34,6 +34,9 @@ CREATE INDEX IF NOT EXISTS c3d_event_file_idx ON c3d_event (file_id);
 -- 012_sources.sql
 CREATE INDEX IF NOT EXISTS source_file_motion_idx ON source_file (motion_id);
 
+-- 013_knowledge_base.sql (knowledge_base_motion.kb_id leads the primary key)
+CREATE INDEX IF NOT EXISTS knowledge_base_motion_motion_idx ON knowledge_base_motion (motion_id);
+
 -- 005_xsens.sql (xsens_info.joint_id is UNIQUE, hence indexed)
 CREATE INDEX IF NOT EXISTS xsens_file_motion_idx ON xsens_file (motion_id);
 CREATE INDEX IF NOT EXISTS xsens_data_sensor_idx ON xsens_data (sensor_id);

@@ -60,6 +60,17 @@ pub enum Error {
     /// A saved query or its parameters are wrong.
     #[error("{0}")]
     Query(String),
+    /// A knowledge base record is not valid to store; the message names the base.
+    #[error("{0}")]
+    KnowledgeBase(String),
+    /// No knowledge base of that name is stored; `existing` lists the names that are.
+    #[error("no knowledge base named `{name}` ({})", existing_names(.existing))]
+    NoSuchKnowledgeBase {
+        /// The name asked for.
+        name: String,
+        /// The stored knowledge bases' names, sorted.
+        existing: Vec<String>,
+    },
     /// A keyword operation referred to a keyword that does not exist.
     #[error("no keyword `{0}`")]
     NoSuchKeyword(String),
@@ -77,6 +88,14 @@ pub enum Error {
 
 /// `Result` with this crate's [`Error`].
 pub type Result<T, E = Error> = std::result::Result<T, E>;
+
+fn existing_names(names: &[String]) -> String {
+    if names.is_empty() {
+        "the database has none".to_owned()
+    } else {
+        format!("the database has: {}", names.join(", "))
+    }
+}
 
 impl Error {
     /// An [`Error::Sql`] for an engine's `message` about `sql`, the statement cut to 200

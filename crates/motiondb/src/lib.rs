@@ -12,6 +12,9 @@
 //!   without the index files ([`Indexes`]), in either [`Dialect`]; [`to_dialect`] is the
 //!   one place where the SQLite text becomes PostgreSQL.
 //! - [`insert_keyword`], [`descendants`], [`ancestors`]: the keyword hierarchy.
+//! - [`put_knowledge_base`], [`knowledge_bases`], [`knowledge_base_bytes`]: stored motion
+//!   knowledge bases (for full-body reconstruction); [`skeletal_takes_of_query`]: the
+//!   skeletal takes of the motions a query selects.
 //!
 //! The crate does no file I/O: the schema is compiled in with `include_str!`.
 //!
@@ -35,6 +38,7 @@ mod error;
 mod frames;
 pub mod import;
 mod keywords;
+mod knowledge;
 mod physics;
 mod playback;
 #[cfg(feature = "postgres")]
@@ -54,6 +58,11 @@ pub use frames::{
     FRAME_TABLES,
 };
 pub use keywords::{ancestors, descendants, insert_keyword, keyword_id, Keyword};
+pub use knowledge::{
+    delete_knowledge_base, knowledge_base_bytes, knowledge_base_takes, knowledge_bases,
+    put_knowledge_base, skeletal_takes_of_query, KnowledgeBaseInfo, KnowledgeBaseRecord,
+    KnowledgeBaseTake, QueryTakes, TakeRef,
+};
 pub use playback::{skeletal_take, StoredTake, SKELETAL_TABLES};
 #[cfg(feature = "postgres")]
 pub use postgres::PgEngine;

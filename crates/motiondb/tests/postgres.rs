@@ -86,7 +86,13 @@ fn real_becomes_double_precision_and_blob_bytea() {
     assert_eq!(count_words(&post, &["DOUBLE", "PRECISION"]), reals);
     assert!(post.contains("height_cm DOUBLE PRECISION,"));
     assert!(post.contains("tx DOUBLE PRECISION, ty DOUBLE PRECISION, tz DOUBLE PRECISION,"));
-    // No BLOB column in schema/ yet; the rewrite on its own:
+    // The BLOB columns of schema/ (frame_blob.data, knowledge_base.bytes) are BYTEA.
+    let blobs = count_words(&lite, &["BLOB"]);
+    assert!(blobs >= 2, "{blobs}");
+    assert_eq!(count_words(&post, &["BLOB"]), 0);
+    assert_eq!(count_words(&post, &["BYTEA"]), blobs);
+    assert!(post.contains("bytes          BYTEA    NOT NULL"));
+    // The rewrite on its own:
     assert_eq!(
         to_dialect(
             "CREATE TABLE t (b BLOB NOT NULL);",
