@@ -46,6 +46,14 @@ pub enum Error {
         /// The error.
         source: fewimu_contacts::Error,
     },
+    /// The reconstruction rejected the data or the parameters.
+    #[error("{what}: {source}")]
+    Reconstruction {
+        /// The motion, base or file it is about.
+        what: String,
+        /// The error.
+        source: fewimu_reconstruction::Error,
+    },
     /// A kinematic computation failed.
     #[error("{}: {source}", path.display())]
     Kinematics {

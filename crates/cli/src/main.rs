@@ -14,6 +14,7 @@ mod error;
 mod inspect;
 mod load;
 mod preprocess;
+mod reconstruct;
 mod virtual_imu;
 
 use error::Error;
@@ -109,6 +110,12 @@ enum Command {
     Biometrics {
         #[command(subcommand)]
         command: BiometricsCommand,
+    },
+    /// Full-body motion from accelerometers on both wrists and the lower trunk plus foot
+    /// ground contacts (dissertation ch. 3): evaluate, build a knowledge base, time it.
+    Reconstruct {
+        #[command(subcommand)]
+        command: ReconstructCommand,
     },
     /// Print the SQL that creates the motion database (SQLite, or PostgreSQL 15).
     Schema {
@@ -254,6 +261,107 @@ impl From<ForestOpts> for biometrics::ForestArgs {
             max_bins: o.max_bins,
         }
     }
+}
+
+#[derive(Subcommand)]
+enum ReconstructCommand {
+    /// Reconstruct test motions from their simulated sensors, searching a knowledge base
+    /// built from other motions (never the test motion itself), and report the RMS
+    /// joint-position error (cm, root-aligned) and the time per stage, for every
+    /// scenario × setup × method × contacts × M × I given.
+    Eval {
+        /// The base: motion files and folders (AMC with their ASF, BVH), a .fwkb file, or
+        /// with --db an SQL query selecting motions (a motion_id or id column).
+        #[arg(long, num_args = 1.., required = true)]
+        kb: Vec<String>,
+        /// The database a --kb query runs on (SQLite file or postgres:// URL).
+        #[arg(long)]
+        db: Option<String>,
+        /// Test motions: files and folders.
+        #[arg(long, num_args = 1.., required = true)]
+        test: Vec<PathBuf>,
+        /// Sensor setups of Table 3.2 (A–H, or site numbers like "1 5"), comma-separated.
+        #[arg(long, value_delimiter = ',', default_value = "E")]
+        setup: Vec<String>,
+        /// Retrieval methods, comma-separated.
+        #[arg(long, value_delimiter = ',', default_value = "gccmr")]
+        method: Vec<String>,
+        /// GCCMR's contacts: the test motion's labels, or estimated from its trunk sensor.
+        #[arg(long, value_enum, value_delimiter = ',', default_value = "annotated")]
+        contacts: Vec<reconstruct::ContactSource>,
+        /// Scenarios of §3.5.2.1: db1 (all actors), db2 (the test actor only), db3 (other
+        /// actors only), comma-separated.
+        #[arg(long, value_enum, value_delimiter = ',', default_value = "db1")]
+        scenario: Vec<reconstruct::Scenario>,
+        /// Add every base clip mirrored left↔right (the …M bases).
+        #[arg(long)]
+        mirror: bool,
+        /// Neighbours per frame (default: 4096 · N / 6·10⁵, at least 256).
+        #[arg(long)]
+        k: Option<usize>,
+        /// Graph window M, comma-separated for a sweep.
+        #[arg(long, value_delimiter = ',', default_value = "13")]
+        window: Vec<usize>,
+        /// Candidate poses I, comma-separated for a sweep.
+        #[arg(long, value_delimiter = ',', default_value = "64")]
+        candidates: Vec<usize>,
+        /// Largest index step between a path's consecutive nodes.
+        #[arg(long, default_value_t = 3)]
+        max_step: usize,
+        /// Most Gauss–Newton steps per frame.
+        #[arg(long, default_value_t = 8)]
+        iterations: usize,
+        /// Add accelerometer noise (Xsens MTx/MTw: 0.002 m/s²/√Hz, bias σ 0.02 m/s²).
+        #[arg(long)]
+        noise: bool,
+        /// Seed of the noise.
+        #[arg(long, default_value_t = 0)]
+        seed: u64,
+        /// Threads over the test motions (the per-frame times are per thread).
+        #[arg(long, default_value_t = 1)]
+        threads: usize,
+        /// One JSON object with a `runs` list.
+        #[arg(long)]
+        json: bool,
+    },
+    /// Build a knowledge base and write it to a .fwkb file and/or store it in the
+    /// database as a derived entity (knowledge_base).
+    Build {
+        /// Motion files and folders, or with --db an SQL query selecting motions.
+        #[arg(long, num_args = 1.., required = true)]
+        kb: Vec<String>,
+        /// The database (where a query runs and --name stores the base).
+        #[arg(long)]
+        db: Option<String>,
+        /// Name to store the base under in the database.
+        #[arg(long)]
+        name: Option<String>,
+        /// Write the base to this .fwkb file.
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Add every clip mirrored.
+        #[arg(long)]
+        mirror: bool,
+    },
+    /// Per-frame stage times with the real base and with it tiled up to --frames (for
+    /// timing only), default parameters, setup E, GCCMR.
+    Bench {
+        /// Base motion files and folders.
+        #[arg(long, num_args = 1.., required = true)]
+        kb: Vec<String>,
+        /// A test motion.
+        #[arg(long, num_args = 1.., required = true)]
+        test: Vec<PathBuf>,
+        /// Frames of the tiled base.
+        #[arg(long, default_value_t = 600_000)]
+        frames: usize,
+        /// Seconds per base.
+        #[arg(long, default_value_t = 5.0)]
+        seconds: f64,
+        /// JSON.
+        #[arg(long)]
+        json: bool,
+    },
 }
 
 #[derive(Subcommand)]
@@ -455,6 +563,84 @@ fn run(cli: Cli) -> Result<(), Error> {
                 trees,
                 json,
             } => biometrics::bench(rows, cols, trees, json, &mut out)?,
+        },
+        Command::Reconstruct { command } => match command {
+            ReconstructCommand::Eval {
+                kb,
+                db,
+                test,
+                setup,
+                method,
+                contacts,
+                scenario,
+                mirror,
+                k,
+                window,
+                candidates,
+                max_step,
+                iterations,
+                noise,
+                seed,
+                threads,
+                json,
+            } => {
+                let methods = method
+                    .iter()
+                    .map(|m| {
+                        fewimu_reconstruction::Method::parse(m).ok_or_else(|| {
+                            Error::Usage(format!("--method {m}: expected gccmr or olng"))
+                        })
+                    })
+                    .collect::<Result<Vec<_>, _>>()?;
+                let args = reconstruct::EvalArgs {
+                    kb,
+                    db,
+                    test,
+                    setups: setup,
+                    methods,
+                    contacts,
+                    scenarios: scenario,
+                    mirror,
+                    k,
+                    windows: window,
+                    candidates,
+                    max_step,
+                    iterations,
+                    noise,
+                    seed,
+                    threads,
+                    json,
+                };
+                reconstruct::eval(&args, &mut out)?
+            }
+            ReconstructCommand::Build {
+                kb,
+                db,
+                name,
+                out: file,
+                mirror,
+            } => {
+                if name.is_some() != db.is_some() && file.is_none() {
+                    return Err(Error::Usage(
+                        "reconstruct build: give --out FILE, or --db DB with --name NAME".into(),
+                    ));
+                }
+                reconstruct::build(
+                    &kb,
+                    db.as_deref(),
+                    name.as_deref(),
+                    file.as_deref(),
+                    mirror,
+                    &mut out,
+                )?
+            }
+            ReconstructCommand::Bench {
+                kb,
+                test,
+                frames,
+                seconds,
+                json,
+            } => reconstruct::bench(&kb, &test, frames, seconds, json, &mut out)?,
         },
         Command::Schema {
             dialect,

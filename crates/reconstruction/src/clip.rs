@@ -1,0 +1,381 @@
+//! One motion at the analysis rate, with everything the knowledge base keeps per frame,
+//! and the simulated sensor input of a test motion.
+//!
+//! Conventions (y up, as ASF and BVH):
+//! - **Heading** ψ of a frame: the yaw of the root's lateral (x) axis,
+//!   `ψ = atan2(−l_z, l_x)` with `l = R_root · x̂`. The lateral axis stays horizontal
+//!   when the body bends forward or lies on its back, where the forward axis would not.
+//! - **Heading-free pose**: the root rotation with the heading taken off,
+//!   `R_yaw(ψ)⁻¹ · R_root`, and every other joint's local rotation as it is.
+//!   Accelerometers in sensor frames cannot see the heading, so the base stores none.
+//! - **Root motion** in the heading frame: height (m), horizontal velocity
+//!   (`R_yaw(ψ)⁻¹ · ṗ`, m/s, central differences) and yaw rate (rad/s).
+//! - **Accelerations**: the virtual sensors of [`crate::sites`] on the motion resampled
+//!   to the analysis rate (`fewimu_kinematics::simulate`: specific force in the sensor
+//!   frame, m/s², central second differences).
+//! - **Contacts**: per foot, `fewimu_kinematics::foot_contacts` (foot point low and
+//!   still), unless the caller gives labels (annotations).
+
+use crate::sites::{placements, Setup, Site};
+use crate::{kin, Error, Result};
+use fewimu_contacts::FootState;
+use fewimu_kinematics::{foot_contacts, resample, simulate, ContactParams, Foot, Gravity, Motion};
+use nalgebra::{UnitQuaternion, Vector3};
+use rand::{Rng, SeedableRng};
+use rand_xoshiro::Xoshiro256PlusPlus;
+
+/// The analysis rate of the dissertation, Hz.
+pub const ANALYSIS_RATE_HZ: f64 = 25.0;
+
+/// Root channels per frame: height, forward/lateral velocity in the heading frame, yaw
+/// rate.
+pub const ROOT_CHANNELS: usize = 4;
+
+/// One motion at the analysis rate.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ClipFrames {
+    /// The motion at the analysis rate (for the ground truth of an evaluation).
+    pub motion: Motion,
+    /// `frames × joints × 4` local rotations (`x, y, z, w`), the root's heading-free.
+    pub rotations: Vec<f32>,
+    /// `frames × 4`: root height (m), velocity x and z in the heading frame (m/s), yaw
+    /// rate (rad/s).
+    pub root: Vec<f32>,
+    /// Heading per frame, radians.
+    pub heading_rad: Vec<f32>,
+    /// `frames × 15`: acceleration (m/s², sensor frame) at sites 1–5.
+    pub acc_mps2: Vec<f32>,
+    /// `frames × 2` contact flags (left, right).
+    pub contacts: Vec<[bool; 2]>,
+}
+
+/// Heading of a root rotation (see the module docs).
+pub fn heading_of(root: &UnitQuaternion<f64>) -> f64 {
+    let l = root * Vector3::x();
+    (-l.z).atan2(l.x)
+}
+
+/// Rotation about the up axis (y) by `psi` radians.
+pub fn yaw(psi: f64) -> UnitQuaternion<f64> {
+    UnitQuaternion::from_axis_angle(&Vector3::y_axis(), psi)
+}
+
+/// Wraps an angle to (−π, π].
+pub fn wrap(a: f64) -> f64 {
+    let t = std::f64::consts::TAU;
+    let r = a.rem_euclid(t);
+    if r > std::f64::consts::PI {
+        r - t
+    } else {
+        r
+    }
+}
+
+/// The feet of a skeleton for contact labels: joints whose name holds `foot` or `toe`
+/// (any case), left when it starts with `l` or holds `left`, right likewise.
+pub fn feet(motion: &Motion) -> [Foot; 2] {
+    let mut left = Vec::new();
+    let mut right = Vec::new();
+    for (j, joint) in motion.skeleton.joints().iter().enumerate() {
+        let n = joint.name.to_ascii_lowercase();
+        if !(n.contains("foot") || n.contains("toe")) {
+            continue;
+        }
+        if n.contains("left") || (n.starts_with('l') && !n.contains("right")) {
+            left.push(j);
+        } else if n.contains("right") || n.starts_with('r') {
+            right.push(j);
+        }
+    }
+    [
+        Foot {
+            name: "left".into(),
+            joints: left,
+        },
+        Foot {
+            name: "right".into(),
+            joints: right,
+        },
+    ]
+}
+
+impl ClipFrames {
+    /// Resamples `motion` to `rate_hz` and computes every per-frame quantity; `labels`
+    /// (`frames × 2` at the motion's own rate) replace the kinematic contacts.
+    pub fn compute(
+        name: &str,
+        motion: &Motion,
+        rate_hz: f64,
+        labels: Option<&[[bool; 2]]>,
+    ) -> Result<ClipFrames> {
+        if !(rate_hz.is_finite() && (5.0..=240.0).contains(&rate_hz)) {
+            return Err(Error::OutOfRange {
+                name: "rate_hz",
+                value: rate_hz.to_string(),
+                expected: "5 to 240 Hz (the dissertation uses 25)",
+            });
+        }
+        if motion.frames() < 4 {
+            return Err(Error::Base(format!(
+                "{name}: {} frames; a clip needs at least 4",
+                motion.frames()
+            )));
+        }
+        let m = if (motion.rate_hz - rate_hz).abs() < 1e-9 {
+            motion.clone()
+        } else {
+            resample(motion, rate_hz).map_err(kin(format!("{name}: resampling to {rate_hz} Hz")))?
+        };
+        let frames = m.frames();
+        if frames < 4 {
+            return Err(Error::Base(format!(
+                "{name}: {frames} frames at {rate_hz} Hz; a clip needs at least 4"
+            )));
+        }
+        let n = m.skeleton.len();
+        let sites = placements(&m.skeleton, name)?;
+        let sensors: Vec<_> = sites.iter().map(|p| p.sensor()).collect();
+        let readings = simulate(&m, &sensors, Gravity::default())
+            .map_err(kin(format!("{name}: virtual sensors")))?;
+        let mut acc_mps2 = vec![0.0f32; frames * 15];
+        for (s, r) in readings.iter().enumerate() {
+            for f in 0..frames {
+                acc_mps2[f * 15 + s * 3..f * 15 + s * 3 + 3]
+                    .copy_from_slice(&r.acc_sensor_mps2[f * 3..f * 3 + 3]);
+            }
+        }
+        let root_joint = 0;
+        let heading: Vec<f64> = (0..frames)
+            .map(|f| heading_of(&m.rotation(f, root_joint)))
+            .collect();
+        let mut rotations = m.rotations.clone();
+        for f in 0..frames {
+            let q = yaw(heading[f]).inverse() * m.rotation(f, root_joint);
+            let c = q.quaternion();
+            rotations[f * n * 4..f * n * 4 + 4]
+                .copy_from_slice(&[c.i as f32, c.j as f32, c.k as f32, c.w as f32]);
+        }
+        let pos: Vec<Vector3<f64>> = (0..frames).map(|f| m.translation(f, root_joint)).collect();
+        let mut root = vec![0.0f32; frames * ROOT_CHANNELS];
+        for f in 0..frames {
+            let (a, b) = (f.saturating_sub(1), (f + 1).min(frames - 1));
+            let dt = (b - a) as f64 / rate_hz;
+            let v = (pos[b] - pos[a]) / dt;
+            let vh = yaw(heading[f]).inverse() * v;
+            let w = wrap(heading[b] - heading[a]) / dt;
+            root[f * 4..f * 4 + 4].copy_from_slice(&[
+                pos[f].y as f32,
+                vh.x as f32,
+                vh.z as f32,
+                w as f32,
+            ]);
+        }
+        let contacts = match labels {
+            Some(l) => resample_labels(l, motion.frames(), frames),
+            None => {
+                let c = foot_contacts(&m, &feet(&m), &ContactParams::default());
+                c.on_ground.chunks_exact(2).map(|p| [p[0], p[1]]).collect()
+            }
+        };
+        Ok(ClipFrames {
+            motion: m,
+            rotations,
+            root,
+            heading_rad: heading.iter().map(|&h| h as f32).collect(),
+            acc_mps2,
+            contacts,
+        })
+    }
+
+    /// Number of frames.
+    pub fn frames(&self) -> usize {
+        self.contacts.len()
+    }
+}
+
+/// Labels at one frame count picked at another by nearest time.
+fn resample_labels(labels: &[[bool; 2]], from: usize, to: usize) -> Vec<[bool; 2]> {
+    (0..to)
+        .map(|f| {
+            let i = if to > 1 {
+                ((f as f64) * (from.saturating_sub(1)) as f64 / (to - 1) as f64).round() as usize
+            } else {
+                0
+            };
+            labels
+                .get(i.min(labels.len().saturating_sub(1)))
+                .copied()
+                .unwrap_or([false; 2])
+        })
+        .collect()
+}
+
+/// Additive sensor noise for simulated inputs.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct NoiseModel {
+    /// Noise density of the accelerometer, m/s²/√Hz (white, per axis).
+    pub density_mps2_per_sqrt_hz: f64,
+    /// Constant bias per axis, drawn once per sensor from N(0, σ_b), m/s².
+    pub bias_sigma_mps2: f64,
+    /// Seed of the generator.
+    pub seed: u64,
+}
+
+impl NoiseModel {
+    /// The Xsens MTx/MTw accelerometer of Table 4.3: noise density 0.002 m/s²/√Hz, and a
+    /// bias stability of 0.02 m/s² used as the spread of a constant bias.
+    pub fn xsens(seed: u64) -> NoiseModel {
+        NoiseModel {
+            density_mps2_per_sqrt_hz: 0.002,
+            bias_sigma_mps2: 0.02,
+            seed,
+        }
+    }
+
+    /// Adds the noise to `frames × (3·sensors)` values sampled at `rate_hz`.
+    pub fn apply(&self, values: &mut [f32], channels: usize, rate_hz: f64) {
+        let mut rng = Xoshiro256PlusPlus::seed_from_u64(self.seed);
+        let sigma = self.density_mps2_per_sqrt_hz * (rate_hz / 2.0).sqrt();
+        let bias: Vec<f64> = (0..channels)
+            .map(|_| gauss(&mut rng) * self.bias_sigma_mps2)
+            .collect();
+        for row in values.chunks_exact_mut(channels) {
+            for (v, b) in row.iter_mut().zip(&bias) {
+                *v += (b + gauss(&mut rng) * sigma) as f32;
+            }
+        }
+    }
+}
+
+fn gauss(rng: &mut Xoshiro256PlusPlus) -> f64 {
+    // Box–Muller; u1 in (0, 1].
+    let u1: f64 = 1.0 - rng.gen::<f64>();
+    let u2: f64 = rng.gen::<f64>();
+    (-2.0 * u1.ln()).sqrt() * (std::f64::consts::TAU * u2).cos()
+}
+
+/// The input of one test motion for a setup.
+#[derive(Debug, Clone, PartialEq)]
+pub struct InputFrames {
+    /// The setup the accelerations are for.
+    pub setup: Setup,
+    /// Analysis rate, Hz.
+    pub rate_hz: f64,
+    /// `frames × (3 · sites)`: acceleration per site of the setup, in setup order.
+    pub acc_mps2: Vec<f32>,
+    /// Contacts from the motion's labels (annotations or foot kinematics), all reliable.
+    pub contacts_annotated: Vec<[FootState; 2]>,
+    /// The ground truth at the analysis rate.
+    pub truth: ClipFrames,
+}
+
+impl InputFrames {
+    /// Number of frames.
+    pub fn frames(&self) -> usize {
+        self.truth.frames()
+    }
+
+    /// The accelerations of frame `f`.
+    pub fn frame(&self, f: usize) -> &[f32] {
+        let d = self.setup.dims();
+        &self.acc_mps2[f * d..(f + 1) * d]
+    }
+}
+
+/// Simulates the sensors of `setup` on a test motion: virtual accelerations at the
+/// analysis rate (plus `noise`), and its contacts from `labels` or foot kinematics.
+pub fn simulate_input(
+    name: &str,
+    motion: &Motion,
+    setup: &Setup,
+    rate_hz: f64,
+    labels: Option<&[[bool; 2]]>,
+    noise: Option<NoiseModel>,
+) -> Result<InputFrames> {
+    let truth = ClipFrames::compute(name, motion, rate_hz, labels)?;
+    let frames = truth.frames();
+    let d = setup.dims();
+    let mut acc = vec![0.0f32; frames * d];
+    for f in 0..frames {
+        for (k, s) in setup.sites.iter().enumerate() {
+            let i = f * 15 + s.index() * 3;
+            acc[f * d + k * 3..f * d + k * 3 + 3].copy_from_slice(&truth.acc_mps2[i..i + 3]);
+        }
+    }
+    if let Some(n) = noise {
+        n.apply(&mut acc, d, rate_hz);
+    }
+    let contacts_annotated = truth
+        .contacts
+        .iter()
+        .map(|c| {
+            c.map(|on| {
+                if on {
+                    FootState::Contact
+                } else {
+                    FootState::NoContact
+                }
+            })
+        })
+        .collect();
+    Ok(InputFrames {
+        setup: setup.clone(),
+        rate_hz,
+        acc_mps2: acc,
+        contacts_annotated,
+        truth,
+    })
+}
+
+/// Contacts estimated from the motion's lower-trunk sensor by the contacts crate's gait
+/// detector (run at the motion's own rate, the forward axis +z of the ASF/BVH trunk
+/// frame), picked at the analysis frames by nearest time. A motion the detector refuses
+/// (shorter than 3 s, say) gets every frame unreliable; the reason comes back too.
+pub fn estimate_contacts(
+    name: &str,
+    motion: &Motion,
+    analysis_frames: usize,
+) -> Result<(Vec<[FootState; 2]>, Option<String>)> {
+    let trunk = Site::LowerTrunk.placement(&motion.skeleton, name)?;
+    let r = simulate(motion, &[trunk.sensor()], Gravity::default())
+        .map_err(kin(format!("{name}: virtual trunk sensor")))?;
+    let r = &r[0];
+    let unreliable = vec![[FootState::Unreliable; 2]; analysis_frames];
+    let imu = match fewimu_contacts::TrunkImu::new(
+        motion.rate_hz,
+        &r.acc_sensor_mps2,
+        &r.gyr_sensor_rads,
+    ) {
+        Ok(i) => i,
+        Err(e) => return Ok((unreliable, Some(e.to_string()))),
+    };
+    let params = fewimu_contacts::gait::GaitParams {
+        forward_axis: [0.0, 0.0, 1.0],
+        ..Default::default()
+    };
+    let c = match fewimu_contacts::gait::detect(&imu, &params) {
+        Ok(c) => c,
+        Err(e) => return Ok((unreliable, Some(e.to_string()))),
+    };
+    let (left, right) = (
+        c.of(fewimu_contacts::Foot::Left),
+        c.of(fewimu_contacts::Foot::Right),
+    );
+    let from = left.len();
+    let out = (0..analysis_frames)
+        .map(|f| {
+            let i = if analysis_frames > 1 {
+                ((f as f64) * from.saturating_sub(1) as f64 / (analysis_frames - 1) as f64).round()
+                    as usize
+            } else {
+                0
+            };
+            let i = i.min(from.saturating_sub(1));
+            [
+                left.get(i).copied().unwrap_or(FootState::Unreliable),
+                right.get(i).copied().unwrap_or(FootState::Unreliable),
+            ]
+        })
+        .collect();
+    Ok((out, None))
+}

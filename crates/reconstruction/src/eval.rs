@@ -1,0 +1,132 @@
+//! The error measure of the evaluation.
+//!
+//! **RMS joint-position error**, cm: `sqrt(mean over frames and evaluated joints of
+//! ‖p̂ − p‖²)`, with both poses on the test motion's skeleton, **root-aligned**: each pose
+//! is put with its root at the origin and its own heading removed (the root rotation
+//! `R_yaw(ψ)⁻¹ · R_root`, see [`crate::clip`]). What remains is the posture, the root's
+//! tilt included; the root's position and heading, which accelerometers cannot observe
+//! without drift, are left out. The evaluated joints are every joint but the root and the
+//! fingers and thumbs ([`eval_joints`]; 26 of the 31 ASF joints).
+
+use crate::clip::{yaw, ClipFrames};
+use crate::recon::Output;
+use fewimu_kinematics::Skeleton;
+use nalgebra::{Quaternion, UnitQuaternion, Vector3};
+
+/// The joints the error is taken over.
+pub fn eval_joints(skeleton: &Skeleton) -> Vec<usize> {
+    skeleton
+        .joints()
+        .iter()
+        .enumerate()
+        .filter(|(j, joint)| {
+            let n = joint.name.to_ascii_lowercase();
+            *j != 0
+                && joint.parent.is_some()
+                && !n.contains("finger")
+                && !n.contains("thumb")
+                && !n.ends_with("_end")
+                && !n.contains("end site")
+        })
+        .map(|(j, _)| j)
+        .collect()
+}
+
+fn quat(q: &[f32]) -> UnitQuaternion<f64> {
+    UnitQuaternion::from_quaternion(Quaternion::new(
+        f64::from(q[3]),
+        f64::from(q[0]),
+        f64::from(q[1]),
+        f64::from(q[2]),
+    ))
+}
+
+/// Root-aligned joint positions of one pose: root at the origin, `root_heading_free` as
+/// the root rotation.
+pub fn aligned_positions(
+    skeleton: &Skeleton,
+    root_heading_free: UnitQuaternion<f64>,
+    rotations: &[f32],
+) -> Vec<Vector3<f64>> {
+    let n = skeleton.len();
+    let mut pos = vec![Vector3::zeros(); n];
+    let mut rot = vec![UnitQuaternion::identity(); n];
+    for (j, joint) in skeleton.joints().iter().enumerate() {
+        let local = if j == 0 {
+            root_heading_free
+        } else {
+            quat(&rotations[j * 4..j * 4 + 4])
+        };
+        match joint.parent {
+            None => {
+                pos[j] = Vector3::zeros();
+                rot[j] = local;
+            }
+            Some(p) => {
+                pos[j] = pos[p] + rot[p] * joint.offset_in_parent_m;
+                rot[j] = rot[p] * local;
+            }
+        }
+    }
+    pos
+}
+
+/// Errors of a reconstruction.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ErrorReport {
+    /// Per frame, the RMS over the evaluated joints, cm.
+    pub per_frame_cm: Vec<f32>,
+    /// Sum of squared errors, cm² (to pool motions exactly).
+    pub sum_sq_cm2: f64,
+    /// Joint samples summed (frames × joints).
+    pub samples: usize,
+}
+
+impl ErrorReport {
+    /// RMS over every frame and joint, cm.
+    pub fn rms_cm(&self) -> f64 {
+        if self.samples == 0 {
+            return f64::NAN;
+        }
+        (self.sum_sq_cm2 / self.samples as f64).sqrt()
+    }
+
+    /// Pools reports of several motions.
+    pub fn pooled(reports: &[ErrorReport]) -> ErrorReport {
+        ErrorReport {
+            per_frame_cm: reports
+                .iter()
+                .flat_map(|r| r.per_frame_cm.iter().copied())
+                .collect(),
+            sum_sq_cm2: reports.iter().map(|r| r.sum_sq_cm2).sum(),
+            samples: reports.iter().map(|r| r.samples).sum(),
+        }
+    }
+}
+
+/// The error of `outputs` against `truth` on `skeleton`.
+pub fn rms_error(skeleton: &Skeleton, truth: &ClipFrames, outputs: &[Output]) -> ErrorReport {
+    let joints = eval_joints(skeleton);
+    let n = skeleton.len();
+    let mut per_frame_cm = Vec::with_capacity(outputs.len());
+    let mut sum = 0.0;
+    let mut samples = 0;
+    for (f, o) in outputs.iter().enumerate().take(truth.frames()) {
+        let t_rot = &truth.rotations[f * n * 4..(f + 1) * n * 4];
+        let gt = aligned_positions(skeleton, quat(&t_rot[..4]), t_rot);
+        let root = yaw(f64::from(o.heading_rad)).inverse() * quat(&o.rotations[..4]);
+        let re = aligned_positions(skeleton, root, &o.rotations);
+        let mut s = 0.0;
+        for &j in &joints {
+            s += (re[j] - gt[j]).norm_squared() * 1e4;
+        }
+        sum += s;
+        samples += joints.len();
+        per_frame_cm.push((s / joints.len().max(1) as f64).sqrt() as f32);
+    }
+    ErrorReport {
+        per_frame_cm,
+        sum_sq_cm2: sum,
+        samples,
+    }
+}
