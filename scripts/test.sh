@@ -39,7 +39,7 @@ stage_wasm_check() {
 
 stage_wasm_node() {
   (cd wasm-tests && CARGO_TARGET_WASM32_UNKNOWN_UNKNOWN_RUNNER=wasm-bindgen-test-runner \
-    cargo test --target wasm32-unknown-unknown --test exports --test contacts --test biometrics)
+    cargo test --target wasm32-unknown-unknown --test exports --test contacts --test biometrics --test reconstruction)
 }
 
 stage_wasm_browser() {

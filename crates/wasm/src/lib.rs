@@ -14,6 +14,7 @@ mod contacts;
 mod db;
 mod files;
 mod motion;
+mod reconstruction;
 mod skeleton;
 pub use biometrics::{
     biometrics_tasks, evaluate_biometrics, feature_names, feature_set_columns, segment_steps,
@@ -32,6 +33,11 @@ pub use files::{
     JsC3d, JsImu, JsMarkers,
 };
 pub use motion::JsMotion;
+pub use reconstruction::{
+    delete_knowledge_base, ensure_knowledge_base_tables, estimate_contacts, knowledge_bases_json,
+    load_knowledge_base, put_knowledge_base, reconstruction_motion, simulate_input,
+    skeletal_takes_of_query, JsInput, JsKnowledgeBase, JsKnowledgeBaseBuilder, JsReconstruction,
+};
 pub use skeleton::{demo_skeleton, demo_walk, JsSkeleton};
 
 #[wasm_bindgen(start)]
