@@ -1,4 +1,4 @@
-// App shell: starts the compute worker, registers the service worker, wires the five
+// App shell: starts the compute worker, registers the service worker, wires the six
 // sections and the tab navigation. Exposes `window.fewimu` for the console and tests.
 import { WorkerBridge } from './bridge.js';
 import { mountLibrary } from './sections/library.js';
@@ -6,8 +6,9 @@ import { mountViewer } from './sections/viewer.js';
 import { mountSensors } from './sections/sensors.js';
 import { mountAnalysis } from './sections/analysis.js';
 import { mountBiometrics } from './sections/biometrics.js';
+import { mountReconstruction } from './sections/reconstruction.js';
 
-const SECTIONS = ['library', 'viewer', 'sensors', 'analysis', 'biometrics'];
+const SECTIONS = ['library', 'viewer', 'sensors', 'analysis', 'biometrics', 'reconstruction'];
 const statusEl = document.getElementById('status');
 
 function setStatus(text, kind = 'ok') {
@@ -78,6 +79,7 @@ async function start() {
     app.sections.sensors = mountSensors(document.getElementById('sensors'));
     app.sections.analysis = mountAnalysis(document.getElementById('analysis'), bridge);
     app.sections.biometrics = mountBiometrics(document.getElementById('biometrics'), bridge);
+    app.sections.reconstruction = mountReconstruction(document.getElementById('reconstruction'), bridge);
     document.body.dataset.ready = 'true';
     return info;
   })();

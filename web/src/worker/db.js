@@ -256,6 +256,12 @@ export function tables() {
 
 // ---------------------------------------------------------------- persistence
 
+/** Saves the database after a change made outside this module (a stored knowledge
+ * base, say). */
+export async function saveChanges() {
+  await persist();
+}
+
 /** Writes the whole database to this browser's storage (after a change). */
 async function persist() {
   const bytes = currentDb().export();

@@ -13,6 +13,7 @@ import * as database from './db.js';
 import * as player from './player.js';
 import * as contacts from './contacts.js';
 import * as biometrics from './biometrics.js';
+import * as reconstruction from './reconstruction.js';
 import { compileWasm } from './wasm-loader.js';
 
 /** @type {{SQL: any} | null} */
@@ -221,6 +222,31 @@ const actions = {
   async biometricsEvaluate(payload, ctx) {
     await ready();
     return biometrics.evaluate(database.currentDb(), fewimu, payload, ctx);
+  },
+
+  /** The Reconstruction view's bases, default query and test motions. */
+  async reconstructionOptions() {
+    await ready();
+    return reconstruction.options(database.currentDb(), fewimu);
+  },
+
+  /** payload: {query, name, mirror}; progress per clip; the base is stored. */
+  async reconstructionBuild(payload, ctx) {
+    await ready();
+    return reconstruction.build(database.currentDb(), fewimu, database, payload, ctx);
+  },
+
+  /** payload: {name}: deletes a stored base. */
+  async reconstructionDelete(payload) {
+    await ready();
+    return reconstruction.remove(database.currentDb(), fewimu, database, payload);
+  },
+
+  /** payload: see reconstruction.run; the poses and errors are transferred. */
+  async reconstructionRun(payload, ctx) {
+    await ready();
+    const out = reconstruction.run(database.currentDb(), fewimu, payload, ctx);
+    return new Transfer(out.result, out.buffers);
   },
 
   async demoWalk({ frames = 600, rateHz = 60 } = {}) {
