@@ -151,7 +151,8 @@ export function runAll(fewimu, now) {
 export function format(rows, title) {
   const lines = [`\n${title}`, `  ${'case'.padEnd(58)} ${'baseline'.padEnd(30)} ${'base ms'.padStart(9)} ${'wasm ms'.padStart(9)} ${'wasm/base'.padStart(9)}`];
   for (const r of rows) {
-    lines.push(`  ${r.group.padEnd(58)} ${r.baseline.padEnd(30)} ${r.baselineMs.toFixed(3).padStart(9)} ${r.fewimuMs.toFixed(3).padStart(9)} ${r.ratio.toFixed(2).padStart(9)}`);
+    const num = (v, d) => (Number.isFinite(v) ? v.toFixed(d) : '—');
+    lines.push(`  ${r.group.padEnd(58)} ${r.baseline.padEnd(30)} ${num(r.baselineMs, 3).padStart(9)} ${num(r.fewimuMs, 3).padStart(9)} ${num(r.ratio, 2).padStart(9)}`);
   }
   return lines.join('\n');
 }

@@ -1,12 +1,13 @@
 // `npm run bench` (wasm part): the cases of cases.mjs in Node and in headless Chromium.
 import { performance } from 'node:perf_hooks';
-import { existsSync, readFileSync, writeFileSync } from 'node:fs';
+import { existsSync, readdirSync, readFileSync, writeFileSync } from 'node:fs';
 import { join, resolve } from 'node:path';
 import { BVHLoader } from 'three/examples/jsm/loaders/BVHLoader.js';
 import { ROOT, openSite } from '../e2e/harness.mjs';
 import { runAll, runParse, format } from './cases.mjs';
 import { runContacts } from './contacts.mjs';
 import { runBiometrics } from './biometrics.mjs';
+import { runReconstruction } from './reconstruction.mjs';
 
 const DATA = resolve(process.env.FEWIMU_DATA ?? join(ROOT, '../shared/data'));
 const FILES = {
@@ -23,11 +24,38 @@ const files = haveData ? Object.fromEntries(Object.entries(FILES).map(([k, f]) =
 if (!haveData) console.log(`(no shared data at ${DATA}: the parse benchmarks are skipped; set FEWIMU_DATA)`);
 
 const fewimu = await import(join(ROOT, 'pkg/node.js'));
+
+/** The reconstruction case's inputs: a base of every HDM05 motion but the test motion
+ * (built here, its bytes handed to the page) and the test motion's ASF/AMC. */
+const RECON_TEST = 'HDM_bd_jogLeftCircle4StepsRstart_001_120';
+function reconstructionFiles() {
+  const dir = join(DATA, 'hdm05_asf_amc');
+  if (!existsSync(join(dir, `amc/${RECON_TEST}.amc`))) return null;
+  const b = new fewimu.KnowledgeBaseBuilder(false);
+  for (const f of readdirSync(join(dir, 'amc')).filter((f) => f.endsWith('.amc')).sort()) {
+    if (f === `${RECON_TEST}.amc`) continue;
+    const m = fewimu.readAsfAmc(readFileSync(join(dir, `asf/HDM_${f.slice(4, 6)}.asf`)), readFileSync(join(dir, 'amc', f)), 120);
+    b.add(m, f.replace(/\.amc$/, ''), f.slice(4, 6));
+    m.free();
+  }
+  const kb = b.finish();
+  const base = kb.toBytes();
+  kb.free();
+  b.free();
+  return { base, asf: new Uint8Array(readFileSync(join(dir, 'asf/HDM_bd.asf'))), amc: new Uint8Array(readFileSync(join(dir, `amc/${RECON_TEST}.amc`))) };
+}
+const reconFiles = reconstructionFiles();
+const reconTitle = (where, s) =>
+  `full-body reconstruction, wasm in ${where}, one thread: HDM05 base tiled to ${s.frames.toLocaleString('en')} frames FOR TIMING ONLY (×${s.copies}), K = ${s.k}, M = 13, I = 64, setup E, GCCMR, ${s.testFrames} frames of ${RECON_TEST}`;
 const nodeRows = runAll(fewimu, () => performance.now());
 console.log(format(nodeRows, `wasm in Node ${process.version} (median of 15 runs)`));
 if (files) console.log(format(runParse(fewimu, files, BVHLoader, () => performance.now()), `parsing, wasm in Node ${process.version} (median of 9 runs)`));
 if (files) console.log(format(runContacts(fewimu, files.lowerBack, () => performance.now()), `ground contacts, wasm in Node ${process.version} (median of 5 runs)`));
 if (files) console.log(format(runBiometrics(fewimu, files.lowerBack, () => performance.now()), `soft biometrics, wasm in Node ${process.version} (features: median of 9 runs; training: one run)`));
+if (reconFiles) {
+  const { rows, summary } = runReconstruction(fewimu, reconFiles, () => performance.now());
+  console.log(format(rows, reconTitle(`Node ${process.version}`, summary)));
+}
 
 writeFileSync(
   join(ROOT, 'wasm-tests/bench/index.html'),
@@ -39,11 +67,13 @@ import { BVHLoader } from '../../node_modules/three/examples/jsm/loaders/BVHLoad
 import { runAll, runParse, format } from './cases.mjs';
 import { runContacts } from './contacts.mjs';
 import { runBiometrics } from './biometrics.mjs';
+import { runReconstruction } from './reconstruction.mjs';
 await init();
 window.rows = runAll(fewimu, () => performance.now());
 window.runParse = (files) => runParse(fewimu, files, BVHLoader, () => performance.now());
 window.runContacts = (bytes) => runContacts(fewimu, bytes, () => performance.now());
 window.runBiometrics = (bytes) => runBiometrics(fewimu, bytes, () => performance.now());
+window.runReconstruction = (files) => runReconstruction(fewimu, files, () => performance.now());
 document.getElementById('out').textContent = format(window.rows, 'wasm in this browser');
 </script>`,
 );
@@ -64,6 +94,15 @@ try {
     console.log(format(contacts, `ground contacts, wasm in headless Chromium ${version} (median of 5 runs)`));
     const biometrics = await site.page.evaluate((encoded) => window.runBiometrics(Uint8Array.from(atob(encoded), (c) => c.charCodeAt(0))), b64.lowerBack);
     console.log(format(biometrics, `soft biometrics, wasm in headless Chromium ${version} (features: median of 9 runs; training: one run)`));
+  }
+  if (reconFiles) {
+    const b64 = Object.fromEntries(Object.entries(reconFiles).map(([k, v]) => [k, Buffer.from(v).toString('base64')]));
+    const { rows, summary } = await site.page.evaluate((encoded) => {
+      const decoded = Object.fromEntries(Object.entries(encoded).map(([k, v]) => [k, Uint8Array.from(atob(v), (c) => c.charCodeAt(0))]));
+      return window.runReconstruction(decoded);
+    }, b64);
+    console.log(format(rows, reconTitle(`headless Chromium ${version}`, summary)));
+    console.log(`  (memory: the tiled base is ~${((summary.frames * 276) / 1e6).toFixed(0)} MB in the crate's compact storage; RMS of the timed run ${summary.rmsCm.toFixed(1)} cm)`);
   }
 } finally {
   await site.close();
