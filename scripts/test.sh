@@ -8,7 +8,7 @@
 source "$(dirname "${BASH_SOURCE[0]}")/lib.sh"
 cd "$ROOT"
 
-WASM_CRATES=(-p fewimu-signal -p fewimu-contacts -p fewimu-biometrics -p fewimu-kinematics -p fewimu-formats -p fewimu-motiondb -p fewimu)
+WASM_CRATES=(-p fewimu-signal -p fewimu-contacts -p fewimu-biometrics -p fewimu-reconstruction -p fewimu-kinematics -p fewimu-formats -p fewimu-motiondb -p fewimu)
 declare -a RESULTS=()
 failed=0
 

@@ -264,6 +264,7 @@ impl From<ForestOpts> for biometrics::ForestArgs {
 }
 
 #[derive(Subcommand)]
+#[allow(clippy::large_enum_variant)] // parsed once
 enum ReconstructCommand {
     /// Reconstruct test motions from their simulated sensors, searching a knowledge base
     /// built from other motions (never the test motion itself), and report the RMS
@@ -311,6 +312,24 @@ enum ReconstructCommand {
         /// Most Gauss–Newton steps per frame.
         #[arg(long, default_value_t = 8)]
         iterations: usize,
+        /// Candidate weights: exp(−(cost − best) / (KERNEL · best)); 0 weighs 1 / cost.
+        #[arg(long, default_value_t = 0.1)]
+        kernel: f64,
+        /// Energy weights pose,motion,smooth,control (Eq. 3.8; docs/reconstruction.md).
+        #[arg(long, value_delimiter = ',')]
+        weights: Option<Vec<f64>>,
+        /// Shares of the control term: LINEAR (the previous frame's measurement against
+        /// the exact stencil) and TILT (this frame's, the linear part one frame behind).
+        #[arg(long, value_delimiter = ',', default_values_t = [0.0, 1.0])]
+        control_split: Vec<f64>,
+        /// Annotated contacts: frames either side of a change of state that count as
+        /// unreliable.
+        #[arg(long, default_value_t = 1)]
+        contact_margin: usize,
+        /// Contacts are unreliable where the trunk sensor (when the setup has it) is
+        /// tilted more than this many degrees from upright; 180 never.
+        #[arg(long, default_value_t = 45.0)]
+        max_tilt: f64,
         /// Add accelerometer noise (Xsens MTx/MTw: 0.002 m/s²/√Hz, bias σ 0.02 m/s²).
         #[arg(long)]
         noise: bool,
@@ -579,11 +598,40 @@ fn run(cli: Cli) -> Result<(), Error> {
                 candidates,
                 max_step,
                 iterations,
+                kernel,
+                weights,
+                control_split,
+                contact_margin,
+                max_tilt,
                 noise,
                 seed,
                 threads,
                 json,
             } => {
+                let control_split = match control_split[..] {
+                    [a, b] => [a, b],
+                    _ => {
+                        return Err(Error::Usage(
+                            "--control-split: two numbers LINEAR,TILT".into(),
+                        ))
+                    }
+                };
+                let weights = match weights.as_deref() {
+                    None => fewimu_reconstruction::SynthesisWeights::default(),
+                    Some(&[pose, motion, smooth, control]) => {
+                        fewimu_reconstruction::SynthesisWeights {
+                            pose,
+                            motion,
+                            smooth,
+                            control,
+                        }
+                    }
+                    Some(_) => {
+                        return Err(Error::Usage(
+                            "--weights: four numbers pose,motion,smooth,control".into(),
+                        ))
+                    }
+                };
                 let methods = method
                     .iter()
                     .map(|m| {
@@ -606,6 +654,11 @@ fn run(cli: Cli) -> Result<(), Error> {
                     candidates,
                     max_step,
                     iterations,
+                    kernel,
+                    weights,
+                    control_split,
+                    contact_margin,
+                    max_tilt_deg: (max_tilt < 180.0).then_some(max_tilt),
                     noise,
                     seed,
                     threads,

@@ -274,6 +274,16 @@ pub struct EvalArgs {
     pub max_step: usize,
     /// Most Gauss–Newton steps.
     pub iterations: usize,
+    /// Candidate weight kernel (see `SynthParams::kernel`).
+    pub kernel: f64,
+    /// Energy weights.
+    pub weights: fewimu_reconstruction::SynthesisWeights,
+    /// Contacts count as unreliable where the trunk sensor is tilted more than this.
+    pub max_tilt_deg: Option<f64>,
+    /// Frames either side of a labelled contact change treated as unreliable.
+    pub contact_margin: usize,
+    /// Shares of the control term: the previous frame's exact stencil, this frame's tilt.
+    pub control_split: [f64; 2],
     /// Add the Xsens noise model to the simulated input.
     pub noise: bool,
     /// Seed of the noise.
@@ -358,7 +368,31 @@ fn run_case(
                     .as_ref()
                     .map(|(c, _)| c.clone())
                     .unwrap_or_else(|| vec![[FootState::Unreliable; 2]; frames]),
-                _ => input.contacts_annotated.clone(),
+                _ => with_margin(&input.contacts_annotated, args.contact_margin),
+            };
+            let contacts = match (
+                args.max_tilt_deg,
+                setup
+                    .sites
+                    .iter()
+                    .position(|s| *s == fewimu_reconstruction::Site::LowerTrunk),
+            ) {
+                (Some(tilt), Some(k)) => {
+                    let d = setup.dims();
+                    let trunk: Vec<f32> = input
+                        .acc_mps2
+                        .chunks_exact(d)
+                        .flat_map(|r| r[k * 3..k * 3 + 3].to_vec())
+                        .collect();
+                    fewimu_reconstruction::clip::upright_contacts(
+                        &contacts,
+                        &trunk,
+                        [0.0, 1.0, 0.0],
+                        tilt,
+                        6,
+                    )
+                }
+                _ => contacts,
             };
             for &window in &args.windows {
                 for &cands in &args.candidates {
@@ -374,6 +408,10 @@ fn run_case(
                         candidates: cands,
                         synth: SynthParams {
                             iterations: args.iterations,
+                            kernel: args.kernel,
+                            weights: args.weights,
+                            linear_share: args.control_split[0],
+                            tilt_share: args.control_split[1],
                             ..SynthParams::default()
                         },
                     };
@@ -382,9 +420,9 @@ fn run_case(
                     let origin = Instant::now();
                     let mut clock = || origin.elapsed().as_secs_f64() * 1e3;
                     let mut outputs = Vec::with_capacity(frames);
-                    for f in 0..frames {
+                    for (f, c) in contacts.iter().enumerate().take(frames) {
                         outputs.push(
-                            r.push_timed(input.frame(f), contacts[f], &mut clock)
+                            r.push_timed(input.frame(f), *c, &mut clock)
                                 .map_err(rec(&test.name))?,
                         );
                     }
@@ -432,6 +470,26 @@ fn run_case(
         }
     }
     Ok(out)
+}
+
+/// Contact states with every frame within `margin` frames of a foot's change of state
+/// marked unreliable: the labels of a transition are the least certain.
+pub fn with_margin(states: &[[FootState; 2]], margin: usize) -> Vec<[FootState; 2]> {
+    let mut out = states.to_vec();
+    if margin == 0 {
+        return out;
+    }
+    for foot in 0..2 {
+        for f in 1..states.len() {
+            if states[f][foot] != states[f - 1][foot] {
+                let (a, b) = (f.saturating_sub(margin), (f + margin).min(states.len()));
+                for s in &mut out[a..b] {
+                    s[foot] = FootState::Unreliable;
+                }
+            }
+        }
+    }
+    out
 }
 
 fn case_motion(case: &TestCase) -> Motion {

@@ -9,7 +9,9 @@
 //!   `R_yaw(ψ)⁻¹ · R_root`, and every other joint's local rotation as it is.
 //!   Accelerometers in sensor frames cannot see the heading, so the base stores none.
 //! - **Root motion** in the heading frame: height (m), horizontal velocity
-//!   (`R_yaw(ψ)⁻¹ · ṗ`, m/s, central differences) and yaw rate (rad/s).
+//!   (`R_yaw(ψ_t)⁻¹ · (p_t − p_{t−1}) · rate`, m/s) and yaw rate
+//!   (`(ψ_t − ψ_{t−1}) · rate`, rad/s): backward differences, so integrating them gives
+//!   the root path back exactly.
 //! - **Accelerations**: the virtual sensors of [`crate::sites`] on the motion resampled
 //!   to the analysis rate (`fewimu_kinematics::simulate`: specific force in the sensor
 //!   frame, m/s², central second differences).
@@ -158,11 +160,13 @@ impl ClipFrames {
         let pos: Vec<Vector3<f64>> = (0..frames).map(|f| m.translation(f, root_joint)).collect();
         let mut root = vec![0.0f32; frames * ROOT_CHANNELS];
         for f in 0..frames {
-            let (a, b) = (f.saturating_sub(1), (f + 1).min(frames - 1));
-            let dt = (b - a) as f64 / rate_hz;
-            let v = (pos[b] - pos[a]) / dt;
+            // Backward differences (forward at the first frame), so that integrating
+            // `p_t = p_{t−1} + R_yaw(ψ_t) · v_t / rate` and `ψ_t = ψ_{t−1} + ω_t / rate`
+            // gives the clip's own root path back.
+            let (a, b) = if f == 0 { (0, 1) } else { (f - 1, f) };
+            let v = (pos[b] - pos[a]) * rate_hz;
             let vh = yaw(heading[f]).inverse() * v;
-            let w = wrap(heading[b] - heading[a]) / dt;
+            let w = wrap(heading[b] - heading[a]) * rate_hz;
             root[f * 4..f * 4 + 4].copy_from_slice(&[
                 pos[f].y as f32,
                 vh.x as f32,
@@ -378,4 +382,44 @@ pub fn estimate_contacts(
         })
         .collect();
     Ok((out, None))
+}
+
+/// Marks contacts unreliable where the lower trunk is tilted more than `max_tilt_deg`
+/// from upright (lying down, bending to the floor): foot contacts say little about a
+/// body that does not stand on its feet. The tilt comes from the trunk sensor's own
+/// readings (`frames × 3`, m/s², sensor frame; `up` the sensor axis that points up when
+/// the subject stands — `+y` for the ASF/BVH trunk frame), averaged over ± `half_window`
+/// frames so that the motion's own accelerations average out.
+pub fn upright_contacts(
+    contacts: &[[FootState; 2]],
+    trunk_acc_mps2: &[f32],
+    up: [f32; 3],
+    max_tilt_deg: f64,
+    half_window: usize,
+) -> Vec<[FootState; 2]> {
+    let frames = contacts.len().min(trunk_acc_mps2.len() / 3);
+    let cos_max = max_tilt_deg.to_radians().cos();
+    let mut out = contacts.to_vec();
+    for (f, c) in out.iter_mut().enumerate().take(frames) {
+        let (a, b) = (
+            f.saturating_sub(half_window),
+            (f + half_window + 1).min(frames),
+        );
+        let mut m = [0.0f64; 3];
+        for row in trunk_acc_mps2[a * 3..b * 3].chunks_exact(3) {
+            for k in 0..3 {
+                m[k] += f64::from(row[k]);
+            }
+        }
+        let norm = (m[0] * m[0] + m[1] * m[1] + m[2] * m[2]).sqrt();
+        let cos = if norm > 0.0 {
+            (m[0] * f64::from(up[0]) + m[1] * f64::from(up[1]) + m[2] * f64::from(up[2])) / norm
+        } else {
+            1.0
+        };
+        if cos < cos_max {
+            *c = [FootState::Unreliable; 2];
+        }
+    }
+    out
 }

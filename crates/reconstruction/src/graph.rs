@@ -223,6 +223,18 @@ impl Graph {
         self.t += 1;
     }
 
+    /// The path sum without padding of the cheapest node of the last frame (0 if none).
+    pub fn best_sum(&self) -> f32 {
+        self.cur
+            .iter()
+            .min_by(|a, b| {
+                self.score(a)
+                    .total_cmp(&self.score(b))
+                    .then(a.frame.cmp(&b.frame))
+            })
+            .map_or(0.0, |n| n.sum)
+    }
+
     /// The `count` cheapest nodes of the last frame, cheapest first, as
     /// `(base frame, path cost)`.
     pub fn candidates(&mut self, count: usize, out: &mut Vec<(u32, f32)>) {

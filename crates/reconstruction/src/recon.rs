@@ -289,7 +289,8 @@ impl Reconstructor {
         self.graph
             .candidates(self.params.candidates, &mut self.cands);
         let t2 = clock();
-        let pose = self.synth.solve(&self.kb, &self.cands, acc_mps2)?;
+        let scale = self.graph.best_sum();
+        let pose = self.synth.solve(&self.kb, &self.cands, scale, acc_mps2)?;
         let t3 = clock();
         self.times.frames += 1;
         self.times.nn_ms += t1 - t0;

@@ -16,10 +16,16 @@
 //!   output follows the candidates' own change from their previous frame, `Δ̄` (weighted
 //!   mean of `v_i(t) − v_i(t−1)` in their clips).
 //! - `E_smooth = ‖x − 2·x_{t−1} + x_{t−2}‖²` — no jumps in the second difference.
-//! - `E_control = Σ_s ‖â_s(x) − a_s‖²` — the synthesised motion's accelerations at the
-//!   setup's sensors against the measured ones, `â_s = R_s⁻¹((p_s,t − 2p_s,t−1 +
-//!   p_s,t−2)·rate² − g)` (specific force in the sensor frame; the linear part is the
-//!   second difference ending at t, one frame behind the measurement's central one).
+//! - `E_control` — the synthesised motion's accelerations at the setup's sensors
+//!   against the measured ones, in two parts:
+//!   - *tilt* (`tilt_share`, 1): `‖R_s,t⁻¹(l − g) − a_s,t‖²`, this frame's sensor
+//!     orientation against gravity, with the linear part `l` the second difference of the
+//!     last three output frames (one frame behind);
+//!   - *exact stencil* (`linear_share`, 0 by default): `‖R_s,t−1⁻¹((p_s,t − 2p_s,t−1 +
+//!     p_s,t−2)·rate² − g) − a_s,t−1‖²`, the previous frame's measurement against the
+//!     same central difference the sensor simulation uses, which the new pose completes.
+//!     On the shared data it made every setup worse (docs/reconstruction.md), so it is off
+//!     unless asked for.
 //!
 //! Gauss–Newton with Levenberg–Marquardt damping (nalgebra's Cholesky), Jacobians by
 //! forward differences, at most `iterations` steps (8). Weights and why they are what
@@ -51,7 +57,7 @@ impl Default for SynthesisWeights {
             pose: 1.0,
             motion: 4.0,
             smooth: 1.0,
-            control: 0.02,
+            control: 0.003,
         }
     }
 }
@@ -67,6 +73,16 @@ pub struct SynthParams {
     pub max_components: usize,
     /// Share of the candidates' variance the kept components explain (0.95).
     pub variance_kept: f64,
+    /// Width of the candidate weights relative to the best path cost:
+    /// `w_i = exp(−(s_i − s_1) / (kernel · s_1))`, so a candidate `kernel` times dearer
+    /// than the best weighs `1/e` of it (0.1).
+    pub kernel: f64,
+    /// Weight of this frame's tilt residual relative to the exact one of the previous
+    /// frame (1).
+    pub tilt_share: f64,
+    /// Weight of the previous frame's exact-stencil residual (0: on the shared data it
+    /// made every setup worse, see docs/reconstruction.md).
+    pub linear_share: f64,
 }
 
 impl Default for SynthParams {
@@ -76,6 +92,9 @@ impl Default for SynthParams {
             iterations: 8,
             max_components: 16,
             variance_kept: 0.95,
+            kernel: 0.1,
+            tilt_share: 1.0,
+            linear_share: 0.0,
         }
     }
 }
@@ -93,6 +112,10 @@ pub struct SynthPose {
     pub velocity_h: [f64; 2],
     /// Sensor positions (setup order), world, metres.
     sensor_m: Vec<Vector3<f64>>,
+    /// Sensor orientations (setup order), world.
+    sensor_rot: Vec<UnitQuaternion<f64>>,
+    /// The measured accelerations of this frame.
+    measured: Vec<f64>,
     /// Energy at the solution.
     pub energy: f64,
     /// Components of the local model.
@@ -245,7 +268,8 @@ impl Synthesizer {
             .iter()
             .map(|s| pos[s.joint] + rot[s.joint] * s.offset_in_joint_m)
             .collect();
-        let sensor_rot = self.sensors.iter().map(|s| rot[s.joint]).collect();
+        let sensor_rot: Vec<UnitQuaternion<f64>> =
+            self.sensors.iter().map(|s| rot[s.joint]).collect();
         (
             SynthPose {
                 root_m,
@@ -253,6 +277,8 @@ impl Synthesizer {
                 rotations,
                 velocity_h: [x[1], x[2]],
                 sensor_m,
+                sensor_rot: sensor_rot.clone(),
+                measured: Vec::new(),
                 energy: 0.0,
                 components: 0,
             },
@@ -261,11 +287,14 @@ impl Synthesizer {
     }
 
     /// Synthesises the frame from `candidates` (cheapest first) and the measured
-    /// accelerations `acc_mps2` (3 per setup sensor).
+    /// accelerations `acc_mps2` (3 per setup sensor). `scale` is the best candidate's
+    /// path cost without the padding of missing frames: the kernel's width is relative
+    /// to it.
     pub fn solve(
         &mut self,
         kb: &KnowledgeBase,
         candidates: &[Candidate],
+        scale: f32,
         acc_mps2: &[f32],
     ) -> Result<SynthPose> {
         let n = self.joints();
@@ -283,8 +312,14 @@ impl Synthesizer {
         let mut yaw_rate = 0.0;
         let mut delta = vec![0.0; d_full];
         let mut prev_v = vec![0.0; d_full];
+        let s1 = f64::from(candidates[0].1);
+        let width = (self.params.kernel * f64::from(scale)).max(1e-6);
         for (i, &(f, cost)) in candidates.iter().enumerate() {
-            let wi = 1.0 / (f64::from(cost) + 1e-3);
+            let wi = if self.params.kernel > 0.0 {
+                (-(f64::from(cost) - s1) / width).exp()
+            } else {
+                1.0 / (f64::from(cost) + 1e-3)
+            };
             w.push(wi);
             wsum += wi;
             self.vector_of(kb, f as usize, &q_ref, &mut v[i * d_full..(i + 1) * d_full]);
@@ -369,16 +404,35 @@ impl Synthesizer {
             let (pose, sensor_rot) = self.pose_of(&xbuf, &q_ref, heading);
             let s = wt.control.sqrt();
             for (k, r) in sensor_rot.iter().enumerate() {
-                let lin = if h >= 2 {
-                    (pose.sensor_m[k] - 2.0 * self.history[h - 1].sensor_m[k]
+                if h >= 2 && self.params.linear_share > 0.0 {
+                    // The measurement of t−1 is the central difference around t−1: the
+                    // new position completes its stencil exactly.
+                    let prev = &self.history[h - 1];
+                    let lin = (pose.sensor_m[k] - 2.0 * prev.sensor_m[k]
                         + self.history[h - 2].sensor_m[k])
-                        * rate2
+                        * rate2;
+                    let a_hat = prev.sensor_rot[k].inverse() * (lin - g_world);
+                    let s_lin = s * self.params.linear_share.sqrt();
+                    for (axis, value) in a_hat.iter().enumerate() {
+                        out.push(s_lin * (value - prev.measured[k * 3 + axis]));
+                    }
+                }
+                // This frame's measurement: the sensor's tilt against gravity, with the
+                // linear part as last known (one frame behind), down-weighted.
+                let lin = if h >= 3 {
+                    let (a, b, c) = (
+                        &self.history[h - 1],
+                        &self.history[h - 2],
+                        &self.history[h - 3],
+                    );
+                    (a.sensor_m[k] - 2.0 * b.sensor_m[k] + c.sensor_m[k]) * rate2
                 } else {
                     Vector3::zeros()
                 };
                 let a_hat = r.inverse() * (lin - g_world);
+                let s_tilt = s * self.params.tilt_share.sqrt();
                 for (axis, value) in a_hat.iter().enumerate() {
-                    out.push(s * (value - f64::from(acc_mps2[k * 3 + axis])));
+                    out.push(s_tilt * (value - f64::from(acc_mps2[k * 3 + axis])));
                 }
             }
             pose
@@ -442,7 +496,8 @@ impl Synthesizer {
         }
         pose.energy = energy;
         pose.components = dims;
-        if self.history.len() == 2 {
+        pose.measured = acc_mps2.iter().map(|&v| f64::from(v)).collect();
+        if self.history.len() == 3 {
             self.history.remove(0);
         }
         self.history.push(pose.clone());
