@@ -202,8 +202,8 @@ fn a_base_file_and_a_stored_base_give_the_same_runs() {
     assert_eq!(stored["stored"]["name"], "jog");
     let listed = fewimu(&[
         "query",
-        "--db",
         db_s,
+        "--sql",
         "SELECT name, clip_count, frame_count FROM knowledge_base",
     ]);
     let text = String::from_utf8_lossy(&listed.stdout);
