@@ -368,31 +368,7 @@ fn run_case(
                     .as_ref()
                     .map(|(c, _)| c.clone())
                     .unwrap_or_else(|| vec![[FootState::Unreliable; 2]; frames]),
-                _ => with_margin(&input.contacts_annotated, args.contact_margin),
-            };
-            let contacts = match (
-                args.max_tilt_deg,
-                setup
-                    .sites
-                    .iter()
-                    .position(|s| *s == fewimu_reconstruction::Site::LowerTrunk),
-            ) {
-                (Some(tilt), Some(k)) => {
-                    let d = setup.dims();
-                    let trunk: Vec<f32> = input
-                        .acc_mps2
-                        .chunks_exact(d)
-                        .flat_map(|r| r[k * 3..k * 3 + 3].to_vec())
-                        .collect();
-                    fewimu_reconstruction::clip::upright_contacts(
-                        &contacts,
-                        &trunk,
-                        [0.0, 1.0, 0.0],
-                        tilt,
-                        6,
-                    )
-                }
-                _ => contacts,
+                _ => input.contacts_for_gccmr(args.contact_margin, args.max_tilt_deg),
             };
             for &window in &args.windows {
                 for &cands in &args.candidates {
@@ -470,26 +446,6 @@ fn run_case(
         }
     }
     Ok(out)
-}
-
-/// Contact states with every frame within `margin` frames of a foot's change of state
-/// marked unreliable: the labels of a transition are the least certain.
-pub fn with_margin(states: &[[FootState; 2]], margin: usize) -> Vec<[FootState; 2]> {
-    let mut out = states.to_vec();
-    if margin == 0 {
-        return out;
-    }
-    for foot in 0..2 {
-        for f in 1..states.len() {
-            if states[f][foot] != states[f - 1][foot] {
-                let (a, b) = (f.saturating_sub(margin), (f + margin).min(states.len()));
-                for s in &mut out[a..b] {
-                    s[foot] = FootState::Unreliable;
-                }
-            }
-        }
-    }
-    out
 }
 
 fn case_motion(case: &TestCase) -> Motion {

@@ -279,11 +279,63 @@ impl InputFrames {
         self.truth.frames()
     }
 
+    /// The annotated contacts as GCCMR takes them: unreliable within `margin` frames of a
+    /// foot's change of state ([`with_margin`]) and, when the setup has the trunk sensor,
+    /// where the trunk is tilted more than `max_tilt_deg` from upright
+    /// ([`upright_contacts`]). The defaults are [`CONTACT_MARGIN`] and [`MAX_TILT_DEG`].
+    pub fn contacts_for_gccmr(
+        &self,
+        margin: usize,
+        max_tilt_deg: Option<f64>,
+    ) -> Vec<[FootState; 2]> {
+        let c = with_margin(&self.contacts_annotated, margin);
+        let trunk = self.setup.sites.iter().position(|s| *s == Site::LowerTrunk);
+        match (max_tilt_deg, trunk) {
+            (Some(tilt), Some(k)) => {
+                let d = self.setup.dims();
+                let acc: Vec<f32> = self
+                    .acc_mps2
+                    .chunks_exact(d)
+                    .flat_map(|r| r[k * 3..k * 3 + 3].iter().copied())
+                    .collect();
+                upright_contacts(&c, &acc, [0.0, 1.0, 0.0], tilt, TILT_HALF_WINDOW)
+            }
+            _ => c,
+        }
+    }
+
     /// The accelerations of frame `f`.
     pub fn frame(&self, f: usize) -> &[f32] {
         let d = self.setup.dims();
         &self.acc_mps2[f * d..(f + 1) * d]
     }
+}
+
+/// Frames either side of a labelled contact change that GCCMR treats as unreliable (1).
+pub const CONTACT_MARGIN: usize = 1;
+/// Trunk tilt from upright beyond which contacts are unreliable, degrees (45).
+pub const MAX_TILT_DEG: f64 = 45.0;
+/// Half-width of the average the tilt is taken over, frames (6: ± 0.24 s at 25 Hz).
+pub const TILT_HALF_WINDOW: usize = 6;
+
+/// Contact states with every frame within `margin` frames of a foot's change of state
+/// marked unreliable: the labels of a transition are the least certain.
+pub fn with_margin(states: &[[FootState; 2]], margin: usize) -> Vec<[FootState; 2]> {
+    let mut out = states.to_vec();
+    if margin == 0 {
+        return out;
+    }
+    for foot in 0..2 {
+        for f in 1..states.len() {
+            if states[f][foot] != states[f - 1][foot] {
+                let (a, b) = (f.saturating_sub(margin), (f + margin).min(states.len()));
+                for s in &mut out[a..b] {
+                    s[foot] = FootState::Unreliable;
+                }
+            }
+        }
+    }
+    out
 }
 
 /// Simulates the sensors of `setup` on a test motion: virtual accelerations at the

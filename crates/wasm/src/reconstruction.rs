@@ -742,6 +742,17 @@ impl JsInput {
         Float32Array::from(&self.input.acc_mps2[..])
     }
 
+    /// The annotated contacts as GCCMR takes them (unreliable ±1 frame around a change of
+    /// state, and where the trunk sensor is tilted more than 45°): what the CLI uses.
+    #[wasm_bindgen(getter, js_name = contactsReliable)]
+    pub fn contacts_reliable(&self) -> Uint8Array {
+        let c = self.input.contacts_for_gccmr(
+            fewimu_reconstruction::clip::CONTACT_MARGIN,
+            Some(fewimu_reconstruction::clip::MAX_TILT_DEG),
+        );
+        Uint8Array::from(&states_u8(&c)[..])
+    }
+
     /// `frames × 2` foot states from the motion's kinematics (all reliable).
     #[wasm_bindgen(getter, js_name = contactsAnnotated)]
     pub fn contacts_annotated(&self) -> Uint8Array {

@@ -183,7 +183,7 @@ export function run(db, fewimu, { base, motionId, setup = 'E', methods = ['olng'
     free.push(input);
     const frames = input.frames;
     const acc = input.acc;
-    let contactStates = input.contactsAnnotated;
+    let contactStates = input.contactsReliable;
     let contactsNote = null;
     if (contacts === 'estimated') {
       const est = fewimu.estimateContacts(motion, frames);
