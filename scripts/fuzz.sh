@@ -9,7 +9,7 @@ cd "$ROOT/fuzz"
 seconds=${1:-20}
 shift || true
 targets=("$@")
-[ ${#targets[@]} -gt 0 ] || targets=(c3d bvh asf_amc trc_mot imu_text biometrics_model)
+[ ${#targets[@]} -gt 0 ] || targets=(c3d bvh asf_amc trc_mot imu_text biometrics_model reconstruction_kb)
 corpus_root="$(mktemp -d)"
 trap 'rm -rf "$corpus_root"' EXIT
 seed() { # target, find expression…
@@ -25,6 +25,7 @@ seed asf_amc -iname '*.asf' -o -iname '*.amc'
 seed trc_mot -iname '*.trc' -o -iname '*.mot'
 seed imu_text -iname '*.txt' -o -iname '*.csv'
 mkdir -p "$corpus_root/biometrics_model" # the target splices its input into a valid model
+mkdir -p "$corpus_root/reconstruction_kb" # likewise, into a valid knowledge base
 step "fuzz: building targets (nightly, address sanitizer)"
 cargo +nightly fuzz build -O 2>&1 | tail -n 3
 failed=0

@@ -472,7 +472,7 @@ impl KnowledgeBase {
             return Err(bad(12, "no joints".into()));
         }
         let mut clips = Vec::new();
-        let mut clip_of = Vec::with_capacity(frames);
+        let mut clip_of = Vec::with_capacity(frames.min(bytes.len()));
         for (i, c) in field("clips")?
             .as_array()
             .ok_or_else(|| bad(12, "clips is not a list".into()))?
@@ -487,6 +487,12 @@ impl KnowledgeBase {
             let (start, n) = (s("start")? as usize, s("frames")? as usize);
             if start != clip_of.len() || n == 0 {
                 return Err(bad(12, format!("clip {i}: starts at frame {start} with {n} frames; expected to start at {}", clip_of.len())));
+            }
+            if clip_of.len() + n > frames || n > bytes.len() {
+                return Err(bad(
+                    12,
+                    format!("clip {i}: {n} frames run past the {frames} the header declares"),
+                ));
             }
             clip_of.extend(std::iter::repeat_n(i as u32, n));
             clips.push(ClipInfo {

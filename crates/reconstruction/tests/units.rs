@@ -823,7 +823,6 @@ fn every_corruption_of_the_bytes_is_an_error_naming_its_offset() {
 }
 
 #[test]
-#[ignore = "bug in kb.rs from_bytes: Vec::with_capacity(frames) on the header's frame count before any check, so a header claiming 2^62 frames panics (capacity overflow) instead of returning Err; a count of ~10^12 would abort on allocation"]
 fn a_header_claiming_an_absurd_frame_count_is_an_error_not_a_panic() {
     let bytes = kb().to_bytes();
     let hlen = u32::from_le_bytes(bytes[8..12].try_into().unwrap()) as usize;
