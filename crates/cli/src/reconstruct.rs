@@ -41,6 +41,8 @@ pub struct Take {
     pub path: PathBuf,
     /// The motion.
     pub motion: Motion,
+    /// Foot-contact labels from the database's annotations, when it has them.
+    pub contacts: Option<Vec<[bool; 2]>>,
 }
 
 fn walk(p: &Path, out: &mut Vec<PathBuf>) -> Result<(), Error> {
@@ -111,6 +113,7 @@ pub fn load_takes(paths: &[PathBuf]) -> Result<(Vec<Take>, Vec<String>), Error> 
             actor: t.actor,
             path,
             motion,
+            contacts: None,
         });
     }
     Ok((takes, duplicates))
@@ -147,7 +150,7 @@ fn build_base(takes: &[Take], mirror: bool) -> Result<KnowledgeBase, Error> {
             name: t.name.clone(),
             actor: t.actor.clone(),
             motion: &t.motion,
-            contacts: None,
+            contacts: t.contacts.clone(),
         })
         .collect();
     KnowledgeBase::build(
@@ -180,11 +183,15 @@ fn base_from_db(
     for t in &takes {
         let s = fewimu_motiondb::skeletal_take(engine.as_mut(), t.file_table, t.file_id)
             .map_err(|e| Error::Db(db.to_owned(), e))?;
+        let contacts =
+            fewimu_motiondb::foot_contact_labels(engine.as_mut(), t.motion_id, s.motion.frames())
+                .map_err(|e| Error::Db(db.to_owned(), e))?;
         loaded.push(Take {
             name: t.name.clone(),
             actor: t.actor.clone(),
             path: PathBuf::from(&s.path),
             motion: s.motion,
+            contacts,
         });
     }
     let t0 = Instant::now();

@@ -560,3 +560,42 @@ pub fn skeletal_takes_of_query<E: Engine + ?Sized>(e: &mut E, sql: &str) -> Resu
     }
     Ok(out)
 }
+
+/// The keywords whose annotations say a foot is on the ground, `[left, right]` (the demo
+/// image's, and what an importer of contact labels should use).
+pub const FOOT_CONTACT_KEYWORDS: [&str; 2] = ["left foot contact", "right foot contact"];
+
+/// Per-frame foot-contact labels of a motion from its annotations: frame `f` of foot `s`
+/// is on the ground when an annotation of [`FOOT_CONTACT_KEYWORDS`]`[s]` spans it
+/// (`startframe..=endframe`, in the take's frames). `None` when the motion has no such
+/// annotation, so the caller labels the contacts from the kinematics instead.
+pub fn foot_contact_labels<E: Engine + ?Sized>(
+    e: &mut E,
+    motion_id: i64,
+    frames: usize,
+) -> Result<Option<Vec<[bool; 2]>>> {
+    let rows = e.query(
+        "SELECT k.keyword, a.startframe, a.endframe FROM annotations a \
+         JOIN keywords k ON k.id = a.keyword_id \
+         WHERE a.motion_id = ?1 AND k.keyword IN (?2, ?3) ORDER BY a.id",
+        &[
+            motion_id.into(),
+            FOOT_CONTACT_KEYWORDS[0].into(),
+            FOOT_CONTACT_KEYWORDS[1].into(),
+        ],
+    )?;
+    if rows.is_empty() {
+        return Ok(None);
+    }
+    let mut out = vec![[false; 2]; frames];
+    for r in 0..rows.len() {
+        let keyword: String = rows.get(r, 0)?;
+        let (start, end): (i64, i64) = (rows.get(r, 1)?, rows.get(r, 2)?);
+        let side = usize::from(keyword == FOOT_CONTACT_KEYWORDS[1]);
+        let (a, b) = (start.max(0) as usize, (end.max(-1) + 1) as usize);
+        for f in out.iter_mut().take(b.min(frames)).skip(a) {
+            f[side] = true;
+        }
+    }
+    Ok(Some(out))
+}

@@ -59,9 +59,9 @@ pub use frames::{
 };
 pub use keywords::{ancestors, descendants, insert_keyword, keyword_id, Keyword};
 pub use knowledge::{
-    delete_knowledge_base, knowledge_base_bytes, knowledge_base_takes, knowledge_bases,
-    put_knowledge_base, skeletal_takes_of_query, KnowledgeBaseInfo, KnowledgeBaseRecord,
-    KnowledgeBaseTake, QueryTakes, TakeRef,
+    delete_knowledge_base, foot_contact_labels, knowledge_base_bytes, knowledge_base_takes,
+    knowledge_bases, put_knowledge_base, skeletal_takes_of_query, KnowledgeBaseInfo,
+    KnowledgeBaseRecord, KnowledgeBaseTake, QueryTakes, TakeRef, FOOT_CONTACT_KEYWORDS,
 };
 pub use playback::{skeletal_take, StoredTake, SKELETAL_TABLES};
 #[cfg(feature = "postgres")]

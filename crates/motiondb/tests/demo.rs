@@ -128,3 +128,36 @@ fn demo_database_holds_the_generated_clips() {
         .unwrap()
         .is_empty());
 }
+
+#[test]
+fn foot_contact_labels_read_back_the_generators_contacts() {
+    let mut db = SqliteEngine::open_in_memory().unwrap();
+    apply_schema(&mut db, Indexes::With).unwrap();
+    build_demo(&mut db, "2026-01-01T00:00:00Z").expect("demo");
+    for c in demo_clips().iter().take(3) {
+        let clip = generate(&c.params).unwrap();
+        let m: i64 = db
+            .query(
+                "SELECT id FROM motion WHERE name = ?1",
+                &[c.name.as_str().into()],
+            )
+            .unwrap()
+            .get(0, 0)
+            .unwrap();
+        let labels = fewimu_motiondb::foot_contact_labels(&mut db, m, clip.motion.frames())
+            .unwrap()
+            .expect("the demo annotates contacts");
+        assert_eq!(labels, clip.contacts, "{}", c.name);
+        assert!(labels.iter().any(|l| l[0]) && labels.iter().any(|l| !l[1]));
+    }
+    // A motion without contact annotations has none.
+    db.execute(
+        "INSERT INTO motion (id, name, file_type) VALUES (9999, 'bare', 'amc')",
+        &[],
+    )
+    .unwrap();
+    assert_eq!(
+        fewimu_motiondb::foot_contact_labels(&mut db, 9999, 10).unwrap(),
+        None
+    );
+}

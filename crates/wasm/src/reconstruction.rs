@@ -90,12 +90,15 @@ fn states_u8(v: &[[FootState; 2]]) -> Vec<u8> {
     v.iter().flat_map(|p| [p[0] as u8, p[1] as u8]).collect()
 }
 
+/// A clip held by the builder: name, actor, motion, contact labels.
+type BuilderClip = (String, Option<String>, Motion, Option<Vec<[bool; 2]>>);
+
 /// A builder of a knowledge base, one clip at a time (so a worker can report progress
 /// between clips); `finish` computes every clip's frames.
 #[wasm_bindgen(js_name = KnowledgeBaseBuilder)]
 pub struct JsKnowledgeBaseBuilder {
     mirror: bool,
-    clips: Vec<(String, Option<String>, Motion)>,
+    clips: Vec<BuilderClip>,
 }
 
 #[wasm_bindgen(js_class = KnowledgeBaseBuilder)]
@@ -111,11 +114,16 @@ impl JsKnowledgeBaseBuilder {
 
     /// Adds a clip (the motion is copied). Every clip must have the first one's joint
     /// names and tree; one that does not is refused here, naming the first difference.
+    ///
+    /// `contacts` (optional): foot-contact labels, `frames × 2` (left, right) at the
+    /// motion's rate, 1 on the ground and 0 not (`footContactLabels` reads them from the
+    /// database's annotations); without them the contacts come from the kinematics.
     pub fn add(
         &mut self,
         motion: &JsMotion,
         name: &str,
         actor: Option<String>,
+        contacts: Option<Vec<u8>>,
     ) -> Result<(), JsError> {
         const F: &str = "KnowledgeBaseBuilder.add";
         if motion.0.frames() < 4 {
@@ -127,7 +135,24 @@ impl JsKnowledgeBaseBuilder {
                 ),
             ));
         }
-        if let Some((first, _, m)) = self.clips.first() {
+        let labels = match contacts {
+            None => None,
+            Some(c) if c.len() == 2 * motion.0.frames() => {
+                Some(c.chunks_exact(2).map(|p| [p[0] != 0, p[1] != 0]).collect())
+            }
+            Some(c) => {
+                return Err(js_error(
+                    F,
+                    format!(
+                        "{name}: {} contact values; the motion's {} frames need {} (left, right per frame)",
+                        c.len(),
+                        motion.0.frames(),
+                        2 * motion.0.frames()
+                    ),
+                ))
+            }
+        };
+        if let Some((first, _, m, _)) = self.clips.first() {
             let (a, b) = (m.skeleton.joints(), motion.0.skeleton.joints());
             if a.len() != b.len() {
                 return Err(js_error(
@@ -157,6 +182,7 @@ impl JsKnowledgeBaseBuilder {
             name.to_owned(),
             actor.filter(|a| !a.is_empty()),
             motion.0.clone(),
+            labels,
         ));
         Ok(())
     }
@@ -177,11 +203,11 @@ impl JsKnowledgeBaseBuilder {
         let sources: Vec<ClipSource<'_>> = self
             .clips
             .iter()
-            .map(|(name, actor, motion)| ClipSource {
+            .map(|(name, actor, motion, contacts)| ClipSource {
                 name: name.clone(),
                 actor: actor.clone(),
                 motion,
-                contacts: None,
+                contacts: contacts.clone(),
             })
             .collect();
         let params = BuildParams {
@@ -879,6 +905,25 @@ pub fn estimate_contacts(motion: &JsMotion, frames: usize) -> Result<JsValue, Js
             reason.map_or(JsValue::NULL, |r| JsValue::from_str(&r)),
         ),
     ]))
+}
+
+/// Foot-contact labels of motion `motionId` from its `left foot contact` / `right foot
+/// contact` annotations, `frames × 2` (1 on the ground), for `KnowledgeBaseBuilder.add`;
+/// `undefined` when the motion has none.
+#[wasm_bindgen(js_name = footContactLabels)]
+pub fn foot_contact_labels(
+    db: &SqlJsDatabase,
+    #[wasm_bindgen(js_name = motionId)] motion_id: f64,
+    frames: usize,
+) -> Result<Option<Vec<u8>>, JsError> {
+    let mut e = SqlJsEngine::new(db);
+    let labels = fewimu_motiondb::foot_contact_labels(&mut e, motion_id as i64, frames)
+        .map_err(|e| js_error("footContactLabels", e))?;
+    Ok(labels.map(|l| {
+        l.iter()
+            .flat_map(|p| [u8::from(p[0]), u8::from(p[1])])
+            .collect()
+    }))
 }
 
 /// The skeletal takes (`amc_file` / `bvh_file`) of the motions a query selects (its

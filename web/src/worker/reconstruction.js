@@ -100,7 +100,10 @@ export async function build(db, fewimu, database, { query, name, mirror = false 
       let motion;
       try {
         motion = fewimu.loadSkeletalTake(db, t.fileTable, t.fileId);
-        builder.add(motion, t.name, t.actor ?? undefined);
+        // Contact labels from the motion's annotations (the demo image has them), else
+        // the base labels the contacts from the kinematics.
+        const labels = fewimu.footContactLabels(db, t.motionId, motion.frames);
+        builder.add(motion, t.name, t.actor ?? undefined, labels);
         used.push(t);
       } catch (err) {
         skipped.push(`${t.name}: ${err.message}`);
