@@ -102,7 +102,7 @@ fn js_motion(m: &Motion) -> JsMotion {
 fn js_base(mirror: bool) -> JsKnowledgeBase {
     let mut b = JsKnowledgeBaseBuilder::new(Some(mirror));
     for (name, m) in base_motions() {
-        b.add(&js_motion(&m), &name, Some("synthetic".into()))
+        b.add(&js_motion(&m), &name, Some("synthetic".into()), None)
             .unwrap();
     }
     b.finish(None).unwrap()
@@ -171,7 +171,7 @@ fn the_builder_makes_the_crates_base_and_its_bytes_round_trip() {
     // Progress is reported once per clip.
     let mut b = JsKnowledgeBaseBuilder::new(Some(true));
     for (name, m) in base_motions() {
-        b.add(&js_motion(&m), &name, None).unwrap();
+        b.add(&js_motion(&m), &name, None, None).unwrap();
     }
     let calls = js_sys::Array::new();
     let calls2 = calls.clone();
@@ -439,7 +439,7 @@ fn bad_input_gives_errors_that_name_the_export() {
     start(e, "KnowledgeBaseBuilder.finish: knowledge base: no motions");
     // A clip of another joint layout: the first joint renamed.
     let mut b = JsKnowledgeBaseBuilder::new(None);
-    b.add(&jm, "walk", None).unwrap();
+    b.add(&jm, "walk", None, None).unwrap();
     let s = &m.skeleton;
     let mut names: Vec<String> = s.joints().iter().map(|j| j.name.clone()).collect();
     names[1] = "elsewhere".into();
@@ -460,7 +460,7 @@ fn bad_input_gives_errors_that_name_the_export() {
         m.rotations.clone(),
     )
     .unwrap();
-    let e = b.add(&other, "odd", None).unwrap_err();
+    let e = b.add(&other, "odd", None, None).unwrap_err();
     start(
         e,
         "KnowledgeBaseBuilder.add: odd: joint 'elsewhere' where the base's first clip (walk) has",
@@ -478,4 +478,39 @@ fn bad_input_gives_errors_that_name_the_export() {
     );
     let e = input.motion_of(&[]).map(|_| ()).unwrap_err();
     start(e, "ReconstructionInput.motionOf: 0 output values");
+}
+
+#[wasm_bindgen_test]
+fn contact_labels_given_to_the_builder_are_the_bases_contacts() {
+    // Labels that say "left on the ground" in every frame, whatever the kinematics say:
+    // the base built through the binding equals the crate's built with the same labels;
+    // a wrong length is refused with the clip's name.
+    let motions = base_motions();
+    let (name, m) = &motions[0];
+    let labels: Vec<[bool; 2]> = (0..m.frames()).map(|f| [true, f % 2 == 0]).collect();
+    let flat: Vec<u8> = labels
+        .iter()
+        .flat_map(|l| [u8::from(l[0]), u8::from(l[1])])
+        .collect();
+    let mut b = JsKnowledgeBaseBuilder::new(Some(false));
+    b.add(&js_motion(m), name, None, Some(flat.clone()))
+        .unwrap();
+    let ours = KnowledgeBase::from_bytes(&b.finish(None).unwrap().to_bytes()).unwrap();
+    let src = [ClipSource {
+        name: name.clone(),
+        actor: None,
+        motion: m,
+        contacts: Some(labels),
+    }];
+    let theirs = KnowledgeBase::build(&src, &BuildParams::default(), &mut |_, _| {}).unwrap();
+    assert_eq!(ours.to_bytes(), theirs.to_bytes());
+    assert!((0..ours.frames()).all(|i| ours.contacts(i)[0]));
+    let e = b
+        .add(&js_motion(m), "short", None, Some(flat[..4].to_vec()))
+        .unwrap_err();
+    let msg = format!("{:?}", wasm_bindgen::JsValue::from(e));
+    assert!(
+        msg.contains("short") && msg.contains("contact values"),
+        "{msg}"
+    );
 }
