@@ -244,6 +244,34 @@ impl KnowledgeBase {
         &self.features[i * FEATURES..(i + 1) * FEATURES]
     }
 
+    /// Gravity's direction ("up", the specific force's direction at rest) at `site` in
+    /// its segment's frame while standing still: the mean direction over the base's frames
+    /// in which every site's acceleration is within 0.3 m/s² of gravity (nobody is
+    /// moving much). A still-pose calibration rotates a real sensor's "up" onto it.
+    /// `None` when the base has no such frame.
+    pub fn site_up(&self, site: crate::sites::Site) -> Option<[f64; 3]> {
+        const G: f64 = 9.80665;
+        let mut sum = [0.0f64; 3];
+        let mut n = 0usize;
+        for f in self.features.chunks_exact(FEATURES) {
+            let still = f.chunks_exact(3).all(|a| {
+                let norm = (a[0] as f64).hypot(a[1] as f64).hypot(a[2] as f64);
+                (norm - G).abs() < 0.3
+            });
+            if !still {
+                continue;
+            }
+            let a = &f[site.index() * 3..site.index() * 3 + 3];
+            let norm = (a[0] as f64).hypot(a[1] as f64).hypot(a[2] as f64);
+            for k in 0..3 {
+                sum[k] += a[k] as f64 / norm;
+            }
+            n += 1;
+        }
+        let norm = sum[0].hypot(sum[1]).hypot(sum[2]);
+        (n > 0 && norm > 0.5 * n as f64).then(|| sum.map(|v| v / norm))
+    }
+
     /// `frames × dims` features of `setup`.
     pub fn setup_features(&self, setup: &Setup) -> Vec<f32> {
         let d = setup.dims();

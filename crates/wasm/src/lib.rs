@@ -15,6 +15,7 @@ mod db;
 mod files;
 mod motion;
 mod reconstruction;
+mod sensors;
 mod skeleton;
 pub use biometrics::{
     biometrics_tasks, evaluate_biometrics, feature_names, feature_set_columns, segment_steps,

@@ -361,6 +361,19 @@ impl JsKnowledgeBase {
         ))))
     }
 
+    /// Gravity's direction at `site` (1–5) in its segment's frame while standing still
+    /// (the mean over the base's still frames): the `segmentUp` of `calibrateStill`.
+    #[wasm_bindgen(js_name = siteUp)]
+    pub fn site_up(&self, site: usize) -> Result<Vec<f32>, JsError> {
+        const F: &str = "KnowledgeBase.siteUp";
+        let s = fewimu_reconstruction::sites::Site::from_number(site)
+            .ok_or_else(|| js_error(F, format!("site {site} is not one of 1–5")))?;
+        self.0
+            .site_up(s)
+            .map(|v| v.iter().map(|&x| x as f32).collect())
+            .ok_or_else(|| js_error(F, "the base has no frame in which everybody stands still"))
+    }
+
     /// `frames × (3 · sites)` features of `setup` (the kd-tree's points), for baselines.
     #[wasm_bindgen(js_name = setupFeatures)]
     pub fn setup_features(&self, setup: &str) -> Result<Vec<f32>, JsError> {
