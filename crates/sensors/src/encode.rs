@@ -28,8 +28,11 @@ pub struct Faults {
 }
 
 /// What an encoder wrote and injected.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[derive(Debug, Clone, PartialEq, Eq, Default)]
 pub struct Injected {
+    /// Indices (into the input) of the samples a decoder cannot return: the dropped and
+    /// the corrupted ones, in order.
+    pub lost_samples: Vec<usize>,
     /// Sample frames or lines written (corrupted ones included).
     pub frames: usize,
     /// Other messages written (acknowledgements, the header).
@@ -162,6 +165,7 @@ pub fn encode(
     for (i, s) in samples.iter().enumerate() {
         if f.drop_every > 0 && (i + 1) % f.drop_every == 0 {
             inj.dropped += 1;
+            inj.lost_samples.push(i);
             continue;
         }
         sent += 1;
@@ -221,6 +225,7 @@ pub fn encode(
                 }
             }
             inj.corrupted += 1;
+            inj.lost_samples.push(i);
             last_corrupted = true;
         }
         out.extend(frame);
@@ -261,6 +266,12 @@ pub fn line_header(sensors: &[SensorInfo], samples: &[Sample], o: &Options) -> R
     }
     if any(|s| s.quat.is_some()) {
         channels.extend((0..4).map(Channel::Quat));
+    }
+    if let Some(s) = sensors.iter().find(|s| !line::valid_id(&s.id)) {
+        return Err(Error::Parameter(format!(
+            "sensor id {:?} cannot be sent: use 1–32 of A–Z a–z 0–9 _ . -",
+            s.id
+        )));
     }
     let ids: Vec<String> = sensors.iter().map(|s| s.id.clone()).collect();
     let h = Header {

@@ -236,12 +236,7 @@ impl Header {
                 }
                 "sensors" => {
                     for id in v.split(',') {
-                        let ok = !id.is_empty()
-                            && id.len() <= 32
-                            && id
-                                .bytes()
-                                .all(|b| b.is_ascii_alphanumeric() || b"_.-".contains(&b));
-                        if !ok {
+                        if !valid_id(id) {
                             return Err(format!("sensor id {id:?}: use 1–32 of A–Z a–z 0–9 _ . -"));
                         }
                         if h.sensors.iter().any(|s| s == id) {
@@ -326,6 +321,15 @@ impl Header {
         }
         Ok(h)
     }
+}
+
+/// Whether `id` can name a sensor: 1–32 of `A–Z a–z 0–9 _ . -`.
+pub fn valid_id(id: &str) -> bool {
+    !id.is_empty()
+        && id.len() <= 32
+        && id
+            .bytes()
+            .all(|b| b.is_ascii_alphanumeric() || b"_.-".contains(&b))
 }
 
 /// XOR of `bytes`, the line checksum.
