@@ -15,6 +15,7 @@ mod inspect;
 mod load;
 mod preprocess;
 mod reconstruct;
+mod sensors;
 mod virtual_imu;
 
 use error::Error;
@@ -116,6 +117,12 @@ enum Command {
     Reconstruct {
         #[command(subcommand)]
         command: ReconstructCommand,
+    },
+    /// Live-sensor byte streams (Xsens Xbus MTData2, the fewimu line protocol): make a
+    /// device-like capture from recordings, or check a capture.
+    Sensors {
+        #[command(subcommand)]
+        command: SensorsCommand,
     },
     /// Print the SQL that creates the motion database (SQLite, or PostgreSQL 15).
     Schema {
@@ -261,6 +268,72 @@ impl From<ForestOpts> for biometrics::ForestArgs {
             max_bins: o.max_bins,
         }
     }
+}
+
+#[derive(Subcommand)]
+enum SensorsCommand {
+    /// Encode recordings as a device would send them: IN… OUT.bin. Inputs are IMU text
+    /// files the importers read (one sensor each, named after the file: `1-1_lb.txt` → `lb`;
+    /// the packets a file lacks are not sent, so its counter jumps) or samples CSV files
+    /// written by `decode --csv` (any number of sensors). The sensors' samples are
+    /// interleaved by time; faults can be injected.
+    Encode {
+        /// `xbus` or `line`.
+        #[arg(long)]
+        protocol: String,
+        /// Input files, then the output file.
+        #[arg(num_args = 2.., required = true)]
+        paths: Vec<PathBuf>,
+        /// Sample rate, Hz (default: the inputs').
+        #[arg(long)]
+        rate_hz: Option<f64>,
+        /// Line protocol: NDJSON sample lines instead of CSV.
+        #[arg(long)]
+        ndjson: bool,
+        /// Line protocol: no `*HH` checksums.
+        #[arg(long)]
+        no_checksum: bool,
+        /// Xbus real-number precision: f32, fp1220, fp1632, f64.
+        #[arg(long, default_value = "f32")]
+        precision: String,
+        /// Garbage before every N-th frame (0: none).
+        #[arg(long, default_value_t = 0)]
+        garbage_every: usize,
+        /// Bytes per garbage run.
+        #[arg(long, default_value_t = 16)]
+        garbage_len: usize,
+        /// A checksum-breaking change in every N-th frame (0: none).
+        #[arg(long, default_value_t = 0)]
+        corrupt_every: usize,
+        /// Leave out every N-th sample, as a dropped packet (0: none).
+        #[arg(long, default_value_t = 0)]
+        drop_every: usize,
+        /// Seed of the fault generator.
+        #[arg(long, default_value_t = 1)]
+        seed: u64,
+        /// Print the summary as JSON.
+        #[arg(long)]
+        json: bool,
+    },
+    /// Decode a capture (bytes as read from the serial port) and report what it holds:
+    /// samples per sensor, checksum errors, dropped packets (from the packet counter),
+    /// resyncs, discarded, malformed and truncated bytes, device events.
+    Decode {
+        /// `xbus`, `line` or `auto`.
+        #[arg(long, default_value = "auto")]
+        protocol: String,
+        /// The capture.
+        input: PathBuf,
+        /// Write the samples as CSV (readable by `encode`).
+        #[arg(long)]
+        csv: Option<PathBuf>,
+        /// Feed the decoder in chunks of this many bytes, as reads from a port arrive.
+        #[arg(long, default_value_t = 4096)]
+        chunk: usize,
+        /// Print the summary as JSON.
+        #[arg(long)]
+        json: bool,
+    },
 }
 
 #[derive(Subcommand)]
@@ -694,6 +767,47 @@ fn run(cli: Cli) -> Result<(), Error> {
                 seconds,
                 json,
             } => reconstruct::bench(&kb, &test, frames, seconds, json, &mut out)?,
+        },
+        Command::Sensors { command } => match command {
+            SensorsCommand::Encode {
+                protocol,
+                paths,
+                rate_hz,
+                ndjson,
+                no_checksum,
+                precision,
+                garbage_every,
+                garbage_len,
+                corrupt_every,
+                drop_every,
+                seed,
+                json,
+            } => sensors::encode(
+                sensors::EncodeArgs {
+                    protocol,
+                    paths,
+                    rate_hz,
+                    ndjson,
+                    no_checksum,
+                    precision,
+                    faults: fewimu_sensors::encode::Faults {
+                        seed,
+                        garbage_every,
+                        garbage_len,
+                        corrupt_every,
+                        drop_every,
+                    },
+                    json,
+                },
+                &mut out,
+            )?,
+            SensorsCommand::Decode {
+                protocol,
+                input,
+                csv,
+                chunk,
+                json,
+            } => sensors::decode(&protocol, &input, csv.as_deref(), chunk, json, &mut out)?,
         },
         Command::Schema {
             dialect,

@@ -23,6 +23,7 @@ mod counter;
 pub mod encode;
 mod error;
 pub mod line;
+pub mod samples_csv;
 pub mod xbus;
 
 pub use error::{Error, Result};
