@@ -8,7 +8,7 @@
 source "$(dirname "${BASH_SOURCE[0]}")/lib.sh"
 cd "$ROOT"
 
-WASM_CRATES=(-p fewimu-signal -p fewimu-contacts -p fewimu-biometrics -p fewimu-reconstruction -p fewimu-kinematics -p fewimu-formats -p fewimu-motiondb -p fewimu)
+WASM_CRATES=(-p fewimu-signal -p fewimu-contacts -p fewimu-biometrics -p fewimu-reconstruction -p fewimu-sensors -p fewimu-kinematics -p fewimu-formats -p fewimu-motiondb -p fewimu)
 declare -a RESULTS=()
 failed=0
 
@@ -39,7 +39,7 @@ stage_wasm_check() {
 
 stage_wasm_node() {
   (cd wasm-tests && CARGO_TARGET_WASM32_UNKNOWN_UNKNOWN_RUNNER=wasm-bindgen-test-runner \
-    cargo test --target wasm32-unknown-unknown --test exports --test contacts --test biometrics --test reconstruction)
+    cargo test --target wasm32-unknown-unknown --test exports --test contacts --test biometrics --test reconstruction --test sensors)
 }
 
 stage_wasm_browser() {

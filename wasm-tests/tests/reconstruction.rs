@@ -514,3 +514,22 @@ fn contact_labels_given_to_the_builder_are_the_bases_contacts() {
         "{msg}"
     );
 }
+
+#[wasm_bindgen_test]
+fn site_up_is_the_crates() {
+    let js = js_base(false);
+    let native = crate_base(false);
+    for n in 1..=5 {
+        let site = fewimu_reconstruction::sites::Site::from_number(n).unwrap();
+        let want = native
+            .site_up(site)
+            .expect("the gait clips stand still at times");
+        let got = js.site_up(n).unwrap();
+        for k in 0..3 {
+            assert_eq!(got[k], want[k] as f32, "site {n}");
+        }
+        let norm: f32 = got.iter().map(|v| v * v).sum::<f32>().sqrt();
+        assert!((norm - 1.0).abs() < 1e-5);
+    }
+    assert!(message(js.site_up(6).unwrap_err()).starts_with("KnowledgeBase.siteUp: site 6"));
+}

@@ -245,31 +245,46 @@ impl KnowledgeBase {
     }
 
     /// Gravity's direction ("up", the specific force's direction at rest) at `site` in
-    /// its segment's frame while standing still: the mean direction over the base's frames
-    /// in which every site's acceleration is within 0.3 m/s² of gravity (nobody is
-    /// moving much). A still-pose calibration rotates a real sensor's "up" onto it.
-    /// `None` when the base has no such frame.
+    /// its segment's frame while standing still: the mean direction over the base's
+    /// stillest frames — those whose largest deviation of a site's acceleration from
+    /// gravity is within 0.3 m/s², or the stillest 5 % when fewer are (a base of walks
+    /// only). A still-pose calibration rotates a real sensor's "up" onto it. `None` for an
+    /// empty base.
     pub fn site_up(&self, site: crate::sites::Site) -> Option<[f64; 3]> {
         const G: f64 = 9.80665;
+        let norm3 = |a: &[f32]| (a[0] as f64).hypot(a[1] as f64).hypot(a[2] as f64);
+        let score: Vec<f64> = self
+            .features
+            .chunks_exact(FEATURES)
+            .map(|f| {
+                f.chunks_exact(3)
+                    .map(|a| (norm3(a) - G).abs())
+                    .fold(0.0, f64::max)
+            })
+            .collect();
+        if score.is_empty() {
+            return None;
+        }
+        let mut sorted = score.clone();
+        sorted.sort_by(f64::total_cmp);
+        let limit = f64::max(0.3, sorted[(sorted.len() - 1) / 20]);
         let mut sum = [0.0f64; 3];
-        let mut n = 0usize;
-        for f in self.features.chunks_exact(FEATURES) {
-            let still = f.chunks_exact(3).all(|a| {
-                let norm = (a[0] as f64).hypot(a[1] as f64).hypot(a[2] as f64);
-                (norm - G).abs() < 0.3
-            });
-            if !still {
-                continue;
-            }
+        for (f, _) in self
+            .features
+            .chunks_exact(FEATURES)
+            .zip(&score)
+            .filter(|(_, &s)| s <= limit)
+        {
             let a = &f[site.index() * 3..site.index() * 3 + 3];
-            let norm = (a[0] as f64).hypot(a[1] as f64).hypot(a[2] as f64);
-            for k in 0..3 {
-                sum[k] += a[k] as f64 / norm;
+            let n = norm3(a);
+            if n > 0.0 {
+                for k in 0..3 {
+                    sum[k] += a[k] as f64 / n;
+                }
             }
-            n += 1;
         }
         let norm = sum[0].hypot(sum[1]).hypot(sum[2]);
-        (n > 0 && norm > 0.5 * n as f64).then(|| sum.map(|v| v / norm))
+        (norm > 0.0).then(|| sum.map(|v| v / norm))
     }
 
     /// `frames × dims` features of `setup`.

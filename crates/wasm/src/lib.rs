@@ -39,6 +39,10 @@ pub use reconstruction::{
     load_knowledge_base, put_knowledge_base, reconstruction_motion, simulate_input,
     skeletal_takes_of_query, JsInput, JsKnowledgeBase, JsKnowledgeBaseBuilder, JsReconstruction,
 };
+pub use sensors::{
+    calibrate_still, encode_sensors, xbus_configure, JsFrameAssembler, JsSampleBatch,
+    JsSensorDecoder, JsStillCalibration,
+};
 pub use skeleton::{demo_skeleton, demo_walk, JsSkeleton};
 
 #[wasm_bindgen(start)]

@@ -371,7 +371,7 @@ impl JsKnowledgeBase {
         self.0
             .site_up(s)
             .map(|v| v.iter().map(|&x| x as f32).collect())
-            .ok_or_else(|| js_error(F, "the base has no frame in which everybody stands still"))
+            .ok_or_else(|| js_error(F, "the base is empty"))
     }
 
     /// `frames × (3 · sites)` features of `setup` (the kd-tree's points), for baselines.
