@@ -76,7 +76,7 @@ async function start() {
     showInfo();
     app.sections.library = mountLibrary(document.getElementById('library'), bridge, info);
     app.sections.viewer = await mountViewer(document.getElementById('viewer'), bridge);
-    app.sections.sensors = mountSensors(document.getElementById('sensors'));
+    app.sections.sensors = mountSensors(document.getElementById('sensors'), bridge);
     app.sections.analysis = mountAnalysis(document.getElementById('analysis'), bridge);
     app.sections.biometrics = mountBiometrics(document.getElementById('biometrics'), bridge);
     app.sections.reconstruction = mountReconstruction(document.getElementById('reconstruction'), bridge);

@@ -14,6 +14,7 @@ import * as player from './player.js';
 import * as contacts from './contacts.js';
 import * as biometrics from './biometrics.js';
 import * as reconstruction from './reconstruction.js';
+import * as recording from './recording.js';
 import { compileWasm } from './wasm-loader.js';
 
 /** @type {{SQL: any} | null} */
@@ -246,6 +247,45 @@ const actions = {
   async reconstructionRun(payload, ctx) {
     await ready();
     const out = reconstruction.run(database.currentDb(), fewimu, payload, ctx);
+    return new Transfer(out.result, out.buffers);
+  },
+
+  /** The Sensors view: a new recording. payload: {name, annotations}. */
+  async recordingStart(payload) {
+    await ready();
+    return recording.start(database.currentDb(), database, payload);
+  },
+
+  /** payload: see recording.append (samples of a recording, about every second). */
+  async recordingAppend(payload) {
+    await ready();
+    return recording.append(database.currentDb(), fewimu, database, payload);
+  },
+
+  /** Every IMU motion (imported or recorded) the Sensors view can replay or export. */
+  async recordingSources() {
+    await ready();
+    return recording.sources(database.currentDb());
+  },
+
+  /** payload: {motionId}: the motion's samples as CSV text. */
+  async recordingCsv(payload) {
+    await ready();
+    return recording.csv(database.currentDb(), payload);
+  },
+
+  /** payload: {motionId, protocol}: the motion encoded as sensor bytes (transferred). */
+  async recordingReplay(payload) {
+    await ready();
+    const out = recording.replayStreams(database.currentDb(), fewimu, payload);
+    return new Transfer(out.result, out.buffers);
+  },
+
+  /** payload: {base}: a stored knowledge base's bytes (transferred) and one of its takes
+   * as BVH text, whose skeleton the live reconstruction poses. */
+  async liveBase(payload) {
+    await ready();
+    const out = recording.liveBase(database.currentDb(), fewimu, payload);
     return new Transfer(out.result, out.buffers);
   },
 
