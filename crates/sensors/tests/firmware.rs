@@ -100,6 +100,9 @@ fn sketch_and_emulator_agree() {
 }
 
 #[test]
+// A native test feeding a child process: the thread that writes its stdin never runs on
+// wasm.
+#[allow(clippy::disallowed_methods)]
 fn sketch_built_for_the_host_prints_the_emulators_bytes() {
     let Some(expected) = emulate(&["--seconds", "25"]) else {
         return;
