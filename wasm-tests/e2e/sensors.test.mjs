@@ -340,7 +340,7 @@ test('calibration: the trial’s still start gives gravity and bias; walking is 
 test('replay of a database recording at ×10 drives the reconstruction: a pose and the latency', { skip }, async () => {
   const { page } = site;
   // A small base of HDM05 motions for the live reconstruction.
-  const built = await page.evaluate(() => window.fewimu.bridge.call('reconstructionBuild', { query: "SELECT id FROM motion WHERE source = 'HDM05' ORDER BY name LIMIT 16", name: 'sensors test', mirror: true }));
+  const built = await page.evaluate(() => window.fewimu.bridge.call('reconstructionBuild', { query: "SELECT id FROM motion WHERE source = 'HDM05' AND (name LIKE '%walk%' OR name LIKE '%jog%') ORDER BY name LIMIT 24", name: 'sensors test', mirror: true }));
   console.log(`# base: ${built.takes} takes, ${built.frames} frames in ${(built.buildMs / 1000).toFixed(1)} s`);
   await page.evaluate(() => window.fewimu.sections.sensors.reloadBases('sensors test'));
   await until(page, () => document.querySelector('#ss-base').value === 'sensors test');
@@ -350,21 +350,56 @@ test('replay of a database recording at ×10 drives the reconstruction: a pose a
   await page.selectOption('#ss-replay-source', option[0]);
   await page.selectOption('#ss-replay-protocol', 'xbus');
   await page.selectOption('#ss-replay-speed', '10');
+  const before = await page.evaluate(() => window.fewimu.sections.sensors.totalFrames);
   await page.click('#ss-replay');
-  await until(page, () => document.querySelector('#sensors').dataset.replay === 'running' && document.querySelectorAll('.ss-port[data-state="open"] .ss-sensor').length === 3);
-  const sites = await page.$$eval('.ss-port[data-state="open"] .ss-site', (s) => s.map((x) => x.value).sort());
+  await until(page, () => document.querySelector('#sensors').dataset.replay && window.fewimu.sections.sensors.sensors.length === 3);
+  const sites = await page.evaluate(() => window.fewimu.sections.sensors.sensors.map((s) => s.site).sort());
   assert.deepEqual(sites, ['lankle', 'rankle', 'trunk']);
-  await until(page, () => document.querySelector('#sensors').dataset.pose === 'true' && Number(document.querySelector('#sensors').dataset.latencyCount) > 40, null, 120_000);
-  assert.match(await page.textContent('#ss-setup'), /setup G \[1 2 5\]/);
-  await page.waitForTimeout(800);
-  const shot = await site.screenshot('sensors-replay');
-  copyFileSync(shot, join(ROOT, 'docs/screenshot-sensors.png'));
-  const lat = await page.evaluate(() => ({ median: Number(document.querySelector('#sensors').dataset.latencyMedian), p95: Number(document.querySelector('#sensors').dataset.latencyP95), n: Number(document.querySelector('#sensors').dataset.latencyCount), frames: window.fewimu.sections.sensors.frames }));
-  console.log(`# replay ×10: ${lat.frames} frames reconstructed; latency bytes → pose on screen median ${lat.median.toFixed(0)} ms, p95 ${lat.p95.toFixed(0)} ms over ${lat.n} poses`);
-  assert.ok(Number.isFinite(lat.median) && lat.median > 0 && lat.median < 2000, JSON.stringify(lat));
-  // The viewer drew a skeleton (pixels differ from the background).
+  // ×10: the 29 s trial plays in about 3 s; every 25 Hz frame is reconstructed.
+  await until(page, () => document.querySelector('#sensors').dataset.replay === 'done', null, 120_000);
+  // The live worker may still be busy with the last bytes (×10 is 250 frames/s).
+  await until(page, (n) => window.fewimu.sections.sensors.totalFrames - n >= 25 * 28, before, 60_000).catch(() => {});
+  const fast = await page.evaluate((n) => ({ data: { ...document.querySelector('#sensors').dataset }, frames: window.fewimu.sections.sensors.totalFrames - n, note: document.querySelector('#ss-pose-note').textContent }), before);
+  assert.equal(fast.data.pose, 'true', JSON.stringify(fast));
+  assert.ok(fast.frames >= 25 * 28, `frames reconstructed at ×10: ${fast.frames}`);
+  assert.ok(Number(fast.data.latencyCount) >= 1 && Number.isFinite(Number(fast.data.latencyMedian)), JSON.stringify(fast.data));
+  assert.ok(Number(fast.data.steps) > 20, `steps detected live: ${fast.data.steps}`);
+  console.log(`# replay ×10: ${fast.frames} frames reconstructed, ${fast.data.steps} steps; latency median ${Number(fast.data.latencyMedian).toFixed(0)} ms over ${fast.data.latencyCount} poses drawn`);
   const cards = await page.$$eval('#ss-latency .an-card', (c) => c.map((x) => x.dataset.key));
   assert.deepEqual(cards.slice(0, 3), ['latency-last', 'latency-median', 'latency-p95']);
-  await until(page, () => document.querySelector('#sensors').dataset.replay === 'done', null, 120_000);
+
+  // A biometrics model trained on the database's lower-back recordings.
+  await page.click('#ss-model');
+  await until(page, () => /model trained on|no biometrics model/.test(document.querySelector('#ss-bio').textContent), null, 300_000);
+  const model = await page.textContent('#ss-bio');
+  console.log(`# biometrics: ${model}`);
+  assert.match(model, /model trained on [\d,]+ steps of \d+ subjects/);
+
+  // ×1, as live: calibrated on the trial's still start, the biometrics estimate, the
+  // screenshot, and the latency of real-time input.
+  await page.selectOption('#ss-replay-speed', '1');
+  await page.click('#ss-replay');
+  await until(page, () => document.querySelector('#sensors').dataset.replay === 'running' && document.querySelectorAll('.ss-port[data-state="open"] .ss-sensor').length === 3);
+  await page.click('#ss-calibrate');
+  await until(page, () => document.querySelector('#sensors').dataset.calibration === 'done', null, 30_000);
+  const cal = await page.$$eval('#ss-calib .ss-calib-card', (c) => c.map((x) => ({ ok: x.dataset.ok, text: x.textContent })));
+  assert.equal(cal.length, 3);
+  for (const c of cal) assert.equal(c.ok, 'true', c.text);
+  assert.ok(cal.every((c) => /aligned to the .* segment of the base/.test(c.text)), JSON.stringify(cal));
+  await until(page, () => document.querySelector('#sensors').dataset.biometrics === 'true', null, 60_000);
+  const bio = await page.$$eval('#ss-bio .an-card', (c) => c.map((x) => `${x.dataset.key}: ${x.querySelector('.an-card-value').textContent}`));
+  assert.equal(bio.length, 3);
+  console.log(`# live biometrics: ${bio.join(', ')}`);
+  await until(page, () => Number(document.querySelector('#sensors').dataset.latencyCount) > 60, null, 60_000).catch(async (err) => {
+    console.log(JSON.stringify(await page.evaluate(() => ({ data: { ...document.querySelector('#sensors').dataset }, info: document.querySelector('#ss-analysis-info').textContent, setup: document.querySelector('#ss-setup').textContent, note: document.querySelector('#ss-pose-note').textContent, alerts: document.querySelector('#ss-alert').textContent, sensors: window.fewimu.sections.sensors.sensors }))));
+    throw err;
+  });
+  await page.waitForTimeout(6000);
+  const shot = await site.screenshot('sensors-replay');
+  copyFileSync(shot, join(ROOT, 'docs/screenshot-sensors.png'));
+  const lat = await page.evaluate(() => ({ median: Number(document.querySelector('#sensors').dataset.latencyMedian), p95: Number(document.querySelector('#sensors').dataset.latencyP95), n: Number(document.querySelector('#sensors').dataset.latencyCount), frames: window.fewimu.sections.sensors.frames, work: document.querySelector('#ss-latency [data-key="frames"] .hint')?.textContent, quality: window.fewimu.sections.sensors.viewer.quality }));
+  console.log(`# replay ×1: latency bytes → pose on screen median ${lat.median.toFixed(0)} ms, p95 ${lat.p95.toFixed(0)} ms over ${lat.n} poses drawn (${lat.work}; quality ${lat.quality})`);
+  assert.ok(lat.median > 0 && lat.median < 1000, JSON.stringify(lat));
+  await page.click('#ss-replay-stop');
   assert.deepEqual(site.errors, []);
 });

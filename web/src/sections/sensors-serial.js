@@ -159,6 +159,9 @@ export class ReplayPort {
     this.written = [];
     this.offset = 0;
     this.listeners = new Map();
+    // Held after the first chunk (which names the sensors) until release(), so that a
+    // replay starts once the analysis knows all its sensors.
+    this.held = new Promise((resolve) => (this.release = resolve));
   }
 
   getInfo() {
@@ -173,15 +176,26 @@ export class ReplayPort {
     }
     const bytesPerMs = this.bytes.length / (this.durationS * 1000);
     const fast = !Number.isFinite(this.speed);
-    const t0 = performance.now();
-    const start = this.offset;
+    let t0 = performance.now();
+    let start = this.offset;
+    let first = this.offset === 0;
+    let end;
     this.readable = new ReadableStream({
       pull: async (controller) => {
+        if (first) {
+          first = false;
+          end = Math.min(this.bytes.length, 1024);
+          controller.enqueue(this.bytes.slice(0, end));
+          this.offset = end;
+          await this.held;
+          t0 = performance.now();
+          start = this.offset;
+          return;
+        }
         if (this.offset >= this.bytes.length) {
           controller.close();
           return;
         }
-        let end;
         if (fast) {
           await new Promise((r) => setTimeout(r, 0));
           end = Math.min(this.bytes.length, this.offset + 8192);

@@ -131,20 +131,20 @@ export function mountSensors(root, bridge = window.fewimu?.bridge) {
   const contactsCanvas = h('canvas', { class: 'ss-contacts', id: 'ss-contacts', 'aria-label': 'ground contacts, last 10 s' });
   const contactsInfo = h('span', { class: 'an-readout', id: 'ss-contacts-info' });
   const bioBox = h('div', { class: 'ss-bio', id: 'ss-bio' }, h('span', { class: 'hint' }, 'The biometrics estimate needs a model (train one, or load a file) and a few steps of the lower-trunk sensor.'));
+  const qualitySel = h('select', { id: 'ss-quality', 'aria-label': 'rendering quality' },
+    h('option', { value: 'auto' }, 'quality: auto'), h('option', { value: 'high' }, 'quality: high'), h('option', { value: 'low' }, 'quality: low'));
   const liveFig = h('figure', { class: 'an-plot ss-live' },
-    h('figcaption', {}, h('span', {}, 'Live reconstruction'), h('span', { class: 'an-readout', id: 'ss-setup' })),
+    h('figcaption', {}, h('span', {}, 'Live reconstruction'), h('span', { class: 'an-readout', id: 'ss-setup' }), qualitySel),
     stage, poseNote);
   const contactsFig = h('figure', { class: 'an-plot ss-contacts-fig' },
     h('figcaption', {}, h('span', {}, 'Ground contacts (lower trunk)'), contactsInfo), contactsCanvas,
     h('div', { class: 'hint' }, 'black: on the ground · white: in the air · grey: unreliable or not final yet'));
   const main = h('div', { class: 'analysis-main ss-main' },
-    h('div', { class: 'an-head' }, h('div', { class: 'an-title' }, h('strong', {}, 'Live sensors')), h('span', { class: 'hint an-status', id: 'ss-status', 'aria-live': 'polite' })),
+    h('div', { class: 'an-head' }, h('div', { class: 'an-title' }, h('strong', {}, 'Live sensors')), calibrateBtn, h('span', { class: 'hint an-status', id: 'ss-status', 'aria-live': 'polite' })),
     alertBox,
-    h('div', { class: 'row' }, calibrateBtn),
     calibInfo,
-    sensorsBox,
-    latencyCards,
-    h('div', { class: 'ss-live-grid' }, liveFig, h('div', { class: 'ss-live-side' }, contactsFig, h('figure', { class: 'an-plot' }, h('figcaption', {}, h('span', {}, 'Biometrics estimate')), bioBox))));
+    h('div', { class: 'ss-live-grid' }, liveFig, h('div', { class: 'ss-live-side' }, latencyCards, contactsFig, h('figure', { class: 'an-plot' }, h('figcaption', {}, h('span', {}, 'Biometrics estimate')), bioBox))),
+    sensorsBox);
   root.append(h('div', { class: 'analysis sensors' }, side, main));
   const statusEl = main.querySelector('#ss-status');
 
@@ -160,6 +160,12 @@ export function mountSensors(root, bridge = window.fewimu?.bridge) {
   let pendingPose = null;
   let renderedPose = null;
   const latencies = [];
+  /** Bytes → pose received on the main thread (before it is drawn), ms. */
+  const received = [];
+  let totalFrames = 0;
+  /** Animation-frame intervals, for the automatic quality (the viewer's own needs it playing). */
+  const rafMs = [];
+  let lastRaf = 0;
   let frameCount = 0;
   const contactState = { left: [], right: [], rateHz: 0, steps: 0 };
   let baseInfo = null; // {name, frames}
@@ -276,7 +282,7 @@ export function mountSensors(root, bridge = window.fewimu?.bridge) {
     const conn = new Connection(port, { protocol, baudRate, label, replay: isReplay }, {
       onBytes: (cn, bytes, arrivalMs) => live.postMessage({ type: 'bytes', conn: cn.id, bytes, arrivalMs }, [bytes.buffer]),
       onOpen: (cn) => {
-        live.postMessage({ type: 'open', conn: cn.id, protocol: cn.protocol });
+        live.postMessage({ type: 'open', conn: cn.id, protocol: cn.protocol, timeOrigin: performance.timeOrigin });
         clearAlert(`conn:${cn.id}`);
       },
       onEnd: (cn, err, byUser) => onConnEnd(conns.get(cn.id), err, byUser),
@@ -318,7 +324,9 @@ export function mountSensors(root, bridge = window.fewimu?.bridge) {
     }
     renderConn(c);
     updateStatus();
-    scheduleConfigure();
+    // A replay's streams end one after the other: the analysis keeps its setup until the
+    // last one ends, so the others' last seconds are still reconstructed.
+    if (!c.conn.replay || !replay?.conns.some((x) => x.conn.state === 'open')) scheduleConfigure();
   }
 
   async function connect() {
@@ -586,7 +594,7 @@ export function mountSensors(root, bridge = window.fewimu?.bridge) {
     s.measuredRate = span > 0.5 ? rate / Math.max(span, 1) : s.measuredRate;
     const live = s.active && s.arrivals.length && performance.now() - s.arrivals[s.arrivals.length - 1][0] < 1500;
     s.el.querySelector('.ss-rate').textContent = `${live ? fmt(rate, 0) : '0'} samples/s (last s)${s.declaredRate ? ` · declared ${s.declaredRate} Hz` : ''}`;
-    s.el.querySelector('.ss-counts').textContent = `${plural(s.samples, 'sample')} · ${plural(s.dropped, 'dropped')}`;
+    s.el.querySelector('.ss-counts').textContent = `${plural(s.samples, 'sample')} · ${s.dropped.toLocaleString('en')} dropped`;
     Object.assign(s.el.dataset, { samples: String(s.samples), dropped: String(s.dropped), rate: String(live ? rate : 0) });
   }
 
@@ -944,6 +952,14 @@ export function mountSensors(root, bridge = window.fewimu?.bridge) {
         const c = await openPort(port, { protocol: s.protocol, baudRate: 0, replay: true, siteHints: hints });
         replay.conns.push(c);
       }
+      // Every stream's first bytes name its sensors; the analysis is set up for all of
+      // them before the streams play on (at most 2 s of waiting).
+      const want = streams.reduce((n, s) => n + s.sensors.length, 0);
+      const t0 = performance.now();
+      while (performance.now() - t0 < 2000 && replay.conns.reduce((n, c) => n + c.sessionKeys.size, 0) < want) await new Promise((r) => setTimeout(r, 20));
+      clearTimeout(configureTimer);
+      configureLive();
+      for (const c of replay.conns) c.conn.port.release();
       replayStopBtn.disabled = false;
       replayInfo.textContent = `${name}: ${plural(streams.length, 'stream')} at ${Number.isFinite(speed) ? `×${speed}` : 'full speed'}, ${replay.durationS.toFixed(1)} s of data`;
     } catch (err) {
@@ -1034,10 +1050,16 @@ export function mountSensors(root, bridge = window.fewimu?.bridge) {
     viewer.playing = false;
     viewer.loop = false;
     viewer.follow = true;
+    if (qualitySel.value !== 'auto') viewer.setQuality(qualitySel.value);
   }
 
   function onFrames(m) {
     frameCount = m.frames;
+    totalFrames += m.count;
+    if (m.fk) {
+      received.push(performance.now() - m.arrivalMs);
+      if (received.length > LATENCY_KEEP) received.shift();
+    }
     if (m.fk && skeleton) pendingPose = m;
     root.dataset.frames = String(m.frames);
     lastFrameMsg = m;
@@ -1074,7 +1096,7 @@ export function mountSensors(root, bridge = window.fewimu?.bridge) {
       card('gender', 'gender', cls(a.gender), conf(a.gender)),
       card('height', 'height', a.height_cm ? `${a.height_cm.mean.toFixed(0)} cm` : cls(a.height), a.height_cm ? `± ${a.height_cm.sd.toFixed(0)} cm · ${cls(a.height)}` : conf(a.height)),
       card('age', 'age', a.age_years ? `${a.age_years.mean.toFixed(0)} y` : cls(a.age), a.age_years ? `± ${a.age_years.sd.toFixed(0)} y · ${cls(a.age)}` : conf(a.age))),
-    h('div', { class: 'hint' }, `from ${plural(m.steps ?? 0, 'step')} of the last ${fmt(m.windowS, 0, ' s')} of the lower-trunk sensor`));
+    h('div', { class: 'hint' }, `from ${plural(m.steps ?? 0, 'step')} of the last ${fmt(m.windowS, 0, ' s')} of the lower-trunk sensor${modelInfo?.subjects ? ` · the model knows ${modelInfo.subjects} subjects: one of them walking is recognised more than estimated` : ''}`));
     root.dataset.biometrics = 'true';
   }
 
@@ -1179,17 +1201,29 @@ export function mountSensors(root, bridge = window.fewimu?.bridge) {
       card('latency-last', 'latency, last', last, 'bytes in → pose on screen'),
       card('latency-median', 'median', quantile(sorted, 0.5), `of the last ${sorted.length}`),
       card('latency-p95', 'p95', quantile(sorted, 0.95), 'of the same frames'),
-      h('div', { class: 'an-card', dataset: { key: 'frames', value: String(fps) } }, h('div', { class: 'an-card-label' }, 'frames (25 Hz)'), h('div', { class: 'an-card-value' }, fps.toLocaleString('en')), h('div', { class: 'hint' }, lastFrameMsg ? `${fmt(lastFrameMsg.workMs / Math.max(1, lastFrameMsg.count), 1, ' ms')} per frame in the worker` : 'assembled from the sensors')));
+      h('div', { class: 'an-card', dataset: { key: 'frames', value: String(fps) } }, h('div', { class: 'an-card-label' }, 'frames (25 Hz)'), h('div', { class: 'an-card-value' }, fps.toLocaleString('en')), h('div', { class: 'hint' }, lastFrameMsg ? `${fmt(lastFrameMsg.workMs / Math.max(1, lastFrameMsg.count), 1, ' ms')} per frame in the worker, ${fmt(lastFrameMsg.lagMs, 0, ' ms')} after the bytes` : 'assembled from the sensors')));
     root.dataset.latencyMedian = String(quantile(sorted, 0.5));
     root.dataset.latencyP95 = String(quantile(sorted, 0.95));
     root.dataset.latencyCount = String(sorted.length);
   }
 
   let lastSlow = 0;
+  qualitySel.addEventListener('change', () => viewer?.setQuality(qualitySel.value));
+
   function tick() {
     requestAnimationFrame(tick);
     if (root.hidden) return;
     const now = performance.now();
+    // Automatic quality: the lighter one when 6 of the last 8 frames took over 40 ms.
+    if (lastRaf) {
+      rafMs.push(now - lastRaf);
+      if (rafMs.length > 8) rafMs.shift();
+      if (viewer && qualitySel.value === 'auto' && viewer.quality === 'high' && rafMs.length === 8 && rafMs.filter((x) => x > 40).length >= 6 && root.dataset.pose === 'true') {
+        viewer.setQuality('low');
+        viewer.qualityMode = 'auto';
+      }
+    }
+    lastRaf = now;
     // The pose set in the previous animation frame is on screen now.
     if (renderedPose) {
       latencies.push(now - renderedPose.arrivalMs);
@@ -1204,6 +1238,10 @@ export function mountSensors(root, bridge = window.fewimu?.bridge) {
         skeleton.slot ^= 1;
         skeleton.fk2.set(m.fk, skeleton.slot * n);
         viewer.setFrame(skeleton.slot);
+        if (!skeleton.framed) {
+          skeleton.framed = true;
+          viewer.resetView();
+        }
         renderedPose = m;
         root.dataset.pose = 'true';
         if (poseNote.textContent) poseNote.textContent = '';
@@ -1265,6 +1303,16 @@ export function mountSensors(root, bridge = window.fewimu?.bridge) {
     },
     get frames() {
       return frameCount;
+    },
+    /** Frames reconstructed since the page opened (every configuration). */
+    get totalFrames() {
+      return totalFrames;
+    },
+    get received() {
+      return received.slice();
+    },
+    get viewer() {
+      return viewer;
     },
     reloadSources: loadSources,
     reloadBases: loadBases,

@@ -36,6 +36,9 @@ let analysis = null;
  * configurations: {kb, skeletonBvh, name} and a BiometricsModel. */
 let base = null;
 let model = null;
+/** The page's performance.timeOrigin: its arrival times on this worker's clock. */
+let pageOrigin = performance.timeOrigin;
+const lagMs = (arrivalMs) => performance.timeOrigin + performance.now() - (pageOrigin + arrivalMs);
 
 function post(msg, transfer = []) {
   self.postMessage(msg, transfer);
@@ -48,7 +51,8 @@ function start() {
 
 // ---------------------------------------------------------------- decoding
 
-function openConn({ conn, protocol }) {
+function openConn({ conn, protocol, timeOrigin }) {
+  if (timeOrigin) pageOrigin = timeOrigin;
   closeConn({ conn, final: false, silent: true });
   const decoder = new fewimu.SensorDecoder(protocol);
   conns.set(conn, { decoder, protocol, sensorCount: 0, lastStatsMs: -Infinity, sensors: [] });
@@ -392,7 +396,7 @@ function frames(a, arrivalMs) {
     }
     a.frames++;
   }
-  const msg = { type: 'frames', count, frames: a.frames, timeS: t, arrivalMs, contacts, workMs: performance.now() - t0 };
+  const msg = { type: 'frames', count, frames: a.frames, timeS: t, arrivalMs, contacts, workMs: performance.now() - t0, lagMs: lagMs(arrivalMs) };
   const transfer = [];
   if (pose && a.skeleton) {
     const m = fewimu.reconstructionMotion(a.skeleton, pose, FRAME_RATE_HZ);
