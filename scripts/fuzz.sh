@@ -1,5 +1,6 @@
 #!/usr/bin/env bash
-# Fuzzes every reader of fewimu-formats, and the biometrics model reader, briefly with cargo-fuzz (nightly + libFuzzer).
+# Fuzzes every reader of fewimu-formats, the biometrics model and knowledge-base readers
+# and the live-sensor decoders (sensors_*) briefly with cargo-fuzz (nightly + libFuzzer).
 #   scripts/fuzz.sh [SECONDS_PER_TARGET] [TARGET…]    default: 20 s, all targets
 # Seeds each corpus with the real files of $FEWIMU_DATA (copied to a temporary folder,
 # never into the repository). A crash is saved by libFuzzer under fuzz/artifacts/ and
@@ -9,7 +10,7 @@ cd "$ROOT/fuzz"
 seconds=${1:-20}
 shift || true
 targets=("$@")
-[ ${#targets[@]} -gt 0 ] || targets=(c3d bvh asf_amc trc_mot imu_text biometrics_model reconstruction_kb)
+[ ${#targets[@]} -gt 0 ] || targets=(c3d bvh asf_amc trc_mot imu_text biometrics_model reconstruction_kb sensors_xbus sensors_line sensors_roundtrip)
 corpus_root="$(mktemp -d)"
 trap 'rm -rf "$corpus_root"' EXIT
 seed() { # target, find expression…
@@ -26,6 +27,7 @@ seed trc_mot -iname '*.trc' -o -iname '*.mot'
 seed imu_text -iname '*.txt' -o -iname '*.csv'
 mkdir -p "$corpus_root/biometrics_model" # the target splices its input into a valid model
 mkdir -p "$corpus_root/reconstruction_kb" # likewise, into a valid knowledge base
+mkdir -p "$corpus_root/sensors_xbus" "$corpus_root/sensors_line" "$corpus_root/sensors_roundtrip" # the targets build valid frames from their input
 step "fuzz: building targets (nightly, address sanitizer)"
 cargo +nightly fuzz build -O 2>&1 | tail -n 3
 failed=0
