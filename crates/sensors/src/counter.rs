@@ -36,15 +36,12 @@ impl Counter {
                 reset: false,
             },
             Some((last_raw, last_unwrapped)) => {
-                let delta = if self.modulus == 0 {
-                    raw.wrapping_sub(last_raw)
+                // u128: a modulus near 2⁶⁴ must not overflow.
+                let (delta, half) = if self.modulus == 0 {
+                    (raw.wrapping_sub(last_raw) as u128, (u64::MAX / 2) as u128)
                 } else {
-                    (raw + self.modulus - last_raw % self.modulus) % self.modulus
-                };
-                let half = if self.modulus == 0 {
-                    u64::MAX / 2
-                } else {
-                    self.modulus / 2
+                    let m = self.modulus as u128;
+                    ((raw as u128 + m - (last_raw as u128 % m)) % m, m / 2)
                 };
                 if delta == 0 || delta > half {
                     Step {
@@ -54,8 +51,8 @@ impl Counter {
                     }
                 } else {
                     Step {
-                        unwrapped: last_unwrapped + delta,
-                        dropped: delta - 1,
+                        unwrapped: last_unwrapped.wrapping_add(delta as u64),
+                        dropped: delta as u64 - 1,
                         reset: false,
                     }
                 }
@@ -86,5 +83,12 @@ mod tests {
         c.next(10);
         assert_eq!(c.next(15).dropped, 4);
         assert!(c.next(3).reset);
+        let mut c = Counter::new(0);
+        c.next(u64::MAX - 1);
+        let s = c.next(5);
+        assert_eq!((s.dropped, s.reset), (6, false), "wraps through 2⁶⁴");
+        let mut c = Counter::new(u64::MAX);
+        c.next(u64::MAX - 2);
+        assert_eq!(c.next(1).dropped, 2);
     }
 }

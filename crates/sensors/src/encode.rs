@@ -221,6 +221,10 @@ pub fn encode(
                         (0..star).filter(|&k| frame[k].is_ascii_digit()).collect();
                     if let Some(&k) = digits.get(rng.gen_range(0..digits.len().max(1))) {
                         frame[k] = b'0' + (frame[k] - b'0' + rng.gen_range(1..10)) % 10;
+                    } else {
+                        // No digit to change: change the checksum's first hex digit.
+                        let c = &mut frame[star + 1];
+                        *c = if *c == b'0' { b'1' } else { b'0' };
                     }
                 }
             }

@@ -11,6 +11,7 @@
 //! * [`calibrate`]: a still pose → gravity direction, gyroscope bias, sensor-to-segment
 //!   rotation.
 //! * [`assemble`]: several sensors resampled onto one clock, frame by frame.
+//! * [`samples_csv`]: decoded samples as CSV, exactly round-tripping.
 //!
 //! Both decoders take bytes in chunks of any size (a frame may be split anywhere),
 //! resynchronise after garbage, count checksum errors, dropped packets (from the packet
@@ -178,9 +179,8 @@ pub trait Decoder {
 /// only counted.
 pub const MAX_PENDING_EVENTS: usize = 64;
 
-/// A decoder that picks the protocol from the first bytes: an Xbus message start (a
-/// preamble `FA`, a bus id and a plausible length) or a line header (`#fewimu-line`),
-/// whichever comes first. Until one is seen the bytes are kept; past 4 KiB without either,
+/// A decoder that picks the protocol from the first bytes: a complete Xbus message with a
+/// valid checksum or a line header (`#fewimu-line`), whichever comes first. Until one is seen the bytes are kept; past 4 KiB without either,
 /// the line protocol is assumed (its decoder then counts the bytes as malformed lines).
 pub struct AutoDecoder {
     pending: Vec<u8>,
@@ -213,7 +213,7 @@ impl AutoDecoder {
     /// The protocol `bytes` start with, if they show it already.
     pub fn detect(bytes: &[u8]) -> Option<Protocol> {
         let line = find(bytes, line::MAGIC.as_bytes());
-        let xbus = (0..bytes.len()).find(|&i| xbus::plausible_at(bytes, i));
+        let xbus = (0..bytes.len()).find(|&i| xbus::message_at(bytes, i));
         match (xbus, line) {
             (Some(x), Some(l)) => Some(if l < x {
                 Protocol::Line

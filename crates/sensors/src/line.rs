@@ -410,6 +410,13 @@ impl LineDecoder {
         }
     }
 
+    fn overlong(&mut self, no: u64, at: u64) {
+        self.error(
+            at,
+            format!("line {no} at byte {at}: longer than {MAX_LINE} bytes, skipped"),
+        );
+    }
+
     fn run(&mut self, out: &mut Vec<Sample>) {
         let mut start = 0;
         while let Some(nl) = self.buf[start..].iter().position(|&b| b == b'\n') {
@@ -432,14 +439,8 @@ impl LineDecoder {
             // No newline within the limit: garbage, or a line too long to be ours.
             if !self.skipping {
                 self.stats.resyncs += 1;
-                let at = self.offset;
-                self.error(
-                    at,
-                    format!(
-                        "line {} at byte {at}: longer than {MAX_LINE} bytes, skipped",
-                        self.line_no + 1
-                    ),
-                );
+                let (no, at) = (self.line_no + 1, self.offset);
+                self.overlong(no, at);
             }
             self.skipping = true;
             self.stats.discarded_bytes += self.buf.len() as u64;
@@ -449,12 +450,19 @@ impl LineDecoder {
     }
 
     fn line(&mut self, raw: &[u8], at: u64, out: &mut Vec<Sample>) {
-        let raw = raw.strip_suffix(b"\r").unwrap_or(raw);
         let n = raw.len() as u64 + 1;
+        if raw.len() > MAX_LINE {
+            // The same as when the line arrives in pieces (see `run`).
+            self.stats.resyncs += 1;
+            self.stats.discarded_bytes += n;
+            self.overlong(self.line_no, at);
+            return;
+        }
+        let raw = raw.strip_suffix(b"\r").unwrap_or(raw);
         if raw.iter().all(|b| b.is_ascii_whitespace()) {
             return;
         }
-        match self.parse_line(raw, out) {
+        match self.parse_line(raw, at, out) {
             Ok(()) => self.stats.messages += 1,
             Err(bad) => {
                 self.stats.discarded_bytes += n;
@@ -476,7 +484,7 @@ impl LineDecoder {
         }
     }
 
-    fn parse_line(&mut self, raw: &[u8], out: &mut Vec<Sample>) -> Result<(), Bad> {
+    fn parse_line(&mut self, raw: &[u8], at: u64, out: &mut Vec<Sample>) -> Result<(), Bad> {
         if raw
             .iter()
             .any(|&b| !(b == b'\t' || (0x20..0x7F).contains(&b)))
@@ -487,7 +495,7 @@ impl LineDecoder {
         let text = std::str::from_utf8(raw).map_err(|_| Bad::Garbage)?;
         if text.starts_with(MAGIC) {
             let h = Header::parse(text).map_err(|e| Bad::Malformed(format!("header: {e}")))?;
-            self.set_header(h, text);
+            self.set_header(h, text, at);
             return Ok(());
         }
         if text.starts_with('#') {
@@ -548,7 +556,6 @@ impl LineDecoder {
             self.stats.dropped_packets += step.dropped;
             if step.reset {
                 let id = self.sensors[sensor].id.clone();
-                let at = self.offset;
                 self.event(
                     EventKind::Reset,
                     at,
@@ -561,7 +568,7 @@ impl LineDecoder {
         Ok(())
     }
 
-    fn set_header(&mut self, h: Header, text: &str) {
+    fn set_header(&mut self, h: Header, text: &str, at: u64) {
         self.map.clear();
         for id in &h.sensors {
             let i = match self.sensors.iter().position(|s| &s.id == id) {
@@ -583,7 +590,6 @@ impl LineDecoder {
             self.map.push(i);
         }
         self.header = Some(h);
-        let at = self.offset;
         self.event(EventKind::Header, at, text.to_string());
     }
 

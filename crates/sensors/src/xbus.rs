@@ -322,6 +322,11 @@ fn header(b: &[u8]) -> Header {
     }
 }
 
+/// Whether a complete message with a valid checksum starts at `i` of `b`.
+pub fn message_at(b: &[u8], i: usize) -> bool {
+    i < b.len() && complete_at(&b[i..]).is_some()
+}
+
 /// A complete message with a valid checksum at the start of `b`: its length.
 fn complete_at(b: &[u8]) -> Option<usize> {
     match header(b) {
@@ -336,6 +341,8 @@ fn complete_at(b: &[u8]) -> Option<usize> {
 /// Reads Xbus messages from a byte stream.
 pub struct XbusDecoder {
     buf: Vec<u8>,
+    /// The first byte of `buf` not yet read (bytes before it go at the end of `run`).
+    pos: usize,
     /// Stream offset of `buf[0]`.
     offset: u64,
     stats: Stats,
@@ -361,6 +368,7 @@ impl XbusDecoder {
     pub fn new() -> XbusDecoder {
         XbusDecoder {
             buf: Vec::new(),
+            pos: 0,
             offset: 0,
             stats: Stats::default(),
             sensors: Vec::new(),
@@ -408,76 +416,88 @@ impl XbusDecoder {
         }
         self.searching = true;
         self.stats.discarded_bytes += n as u64;
-        self.consume(n);
+        self.pos += n;
     }
 
-    fn consume(&mut self, n: usize) {
-        self.buf.drain(..n);
-        self.offset += n as u64;
+    /// Whether a complete message with a valid checksum starts in `b` after its first
+    /// byte (and ends inside it).
+    fn holds_message(b: &[u8]) -> bool {
+        (1..b.len()).any(|q| b[q] == PREAMBLE && complete_at(&b[q..]).is_some())
     }
 
+    /// Every decision below looks only at bytes that have arrived and waits until it can
+    /// be made, so the result does not depend on how the stream was cut into chunks.
     fn run(&mut self, out: &mut Vec<Sample>) {
         loop {
-            // Find the next preamble.
-            let p = self.buf.iter().position(|&b| b == PREAMBLE);
-            match p {
-                None => {
-                    let n = self.buf.len();
-                    self.skip(n);
-                    return;
+            let rest = &self.buf[self.pos..];
+            let Some(p) = rest.iter().position(|&b| b == PREAMBLE) else {
+                let n = rest.len();
+                self.skip(n);
+                break;
+            };
+            self.skip(p);
+            let rest = &self.buf[self.pos..];
+            let (h, n) = match header(rest) {
+                Header::Invalid => {
+                    self.skip(1);
+                    continue;
                 }
-                Some(p) => self.skip(p),
-            }
-            match header(&self.buf) {
-                Header::Invalid => self.skip(1),
-                Header::NeedMore => return,
-                Header::Ok(h, n) => {
-                    let total = h + n + 1;
-                    if self.buf.len() < total {
-                        // A long false start would hold the stream up until its bytes
-                        // arrive: if a valid message begins inside it, it was garbage.
-                        if (1..self.buf.len()).any(|q| {
-                            self.buf[q] == PREAMBLE && complete_at(&self.buf[q..]).is_some()
-                        }) {
-                            self.skip(1);
-                            continue;
-                        }
-                        return;
-                    }
-                    if checksum(&self.buf[1..total - 1]) != self.buf[total - 1] {
-                        // A damaged message is followed by the next one; a false preamble
-                        // (in garbage or in another message's data) is not. Skip the
-                        // whole message in the first case, one byte in the second.
-                        let whole = match self.buf.get(total) {
-                            Some(_) => plausible_at(&self.buf, total),
-                            None if self.at_end => true,
-                            None => return,
-                        };
-                        self.stats.checksum_errors += 1;
-                        let at = self.offset;
-                        if self.stats.checksum_errors <= 8 {
-                            self.event(
-                                EventKind::Error,
-                                at,
-                                format!("checksum error in the message at byte {at}"),
-                            );
-                        }
-                        self.started = true;
-                        self.searching = false;
-                        self.skip(if whole { total } else { 1 });
+                Header::NeedMore => {
+                    // At the end, a start that cannot complete is not one if a message
+                    // follows it.
+                    if self.at_end && Self::holds_message(rest) {
+                        self.skip(1);
                         continue;
                     }
-                    let (bid, mid) = (self.buf[1], self.buf[2]);
-                    let data: Vec<u8> = self.buf[h..h + n].to_vec();
-                    let at = self.offset;
-                    self.consume(total);
-                    self.searching = false;
-                    self.started = true;
-                    self.stats.messages += 1;
-                    self.handle(bid, mid, &data, at, out);
+                    break;
                 }
+                Header::Ok(h, n) => (h, n),
+            };
+            let total = h + n + 1;
+            if rest.len() < total {
+                if self.at_end && Self::holds_message(rest) {
+                    self.skip(1);
+                    continue;
+                }
+                break;
             }
+            if checksum(&rest[1..total - 1]) != rest[total - 1] {
+                // A damaged message is followed by the next message's start; a false
+                // preamble (in garbage or in another message's data) usually is not, or
+                // hides real messages in what it claimed. Skip the whole message in the
+                // first case, one byte (and search on) in the second.
+                let next = match header(&rest[total..]) {
+                    Header::NeedMore if !self.at_end => break,
+                    Header::Invalid => false,
+                    _ => true,
+                };
+                let whole = next && !Self::holds_message(&rest[..total]);
+                self.stats.checksum_errors += 1;
+                let at = self.offset + self.pos as u64;
+                if self.stats.checksum_errors <= 8 {
+                    self.event(
+                        EventKind::Error,
+                        at,
+                        format!("checksum error in the message at byte {at}"),
+                    );
+                }
+                self.started = true;
+                self.searching = false;
+                self.skip(if whole { total } else { 1 });
+                continue;
+            }
+            let (bid, mid) = (rest[1], rest[2]);
+            let data: Vec<u8> = rest[h..h + n].to_vec();
+            let at = self.offset + self.pos as u64;
+            self.pos += total;
+            self.searching = false;
+            self.started = true;
+            self.stats.messages += 1;
+            self.handle(bid, mid, &data, at, out);
         }
+        self.buf.drain(..self.pos);
+        self.offset += self.pos as u64;
+        self.pos = 0;
     }
 
     fn handle(&mut self, bid: u8, mid: u8, data: &[u8], at: u64, out: &mut Vec<Sample>) {
@@ -639,33 +659,18 @@ impl Decoder for XbusDecoder {
     fn finish(&mut self, out: &mut Vec<Sample>) {
         self.at_end = true;
         self.run(out);
-        // What is left is an unfinished message (or the start of one): a message could
-        // still begin after its preamble, so look once more before giving up.
-        while !self.buf.is_empty() {
-            let before = self.buf.len();
-            let rest = self.buf[1..].iter().position(|&b| b == PREAMBLE);
-            match rest {
-                Some(q)
-                    if (q + 1..self.buf.len()).any(|k| complete_at(&self.buf[k..]).is_some()) =>
-                {
-                    self.skip(q + 1);
-                    self.run(out);
-                }
-                _ => {
-                    self.stats.truncated_bytes += self.buf.len() as u64;
-                    let at = self.offset;
-                    let n = self.buf.len();
-                    self.event(
-                        EventKind::Error,
-                        at,
-                        format!("the stream ended inside a message: {n} bytes from byte {at}"),
-                    );
-                    self.consume(n);
-                }
-            }
-            if self.buf.len() == before {
-                break;
-            }
+        // What is left is an unfinished message that no complete message follows.
+        if !self.buf.is_empty() {
+            let n = self.buf.len();
+            let at = self.offset;
+            self.stats.truncated_bytes += n as u64;
+            self.event(
+                EventKind::Error,
+                at,
+                format!("the stream ended inside a message: {n} bytes from byte {at}"),
+            );
+            self.buf.clear();
+            self.offset += n as u64;
         }
     }
 

@@ -209,13 +209,120 @@ fn xbus_truncated_stream_and_false_preamble() {
         .message
         .contains("ended inside a message"));
 
-    // A false preamble announcing a long message must not hold back the real one behind it.
+    // A false preamble announcing a long message holds the real one behind it back until
+    // its claimed bytes have arrived (or the stream ends); then it fails its checksum and
+    // the real message is decoded: late, never lost.
     let mut s = vec![0xFA, 0x01, 0x36, 0xFF, 0x07, 0x00];
     s.extend(&m);
     let mut d = XbusDecoder::new();
     let mut out = Vec::new();
     d.push(&s, &mut out);
-    assert_eq!(out.len(), 1, "decoded without waiting for 1792 bytes");
+    assert_eq!(out.len(), 0, "waiting for the 1792 bytes claimed");
+    d.finish(&mut out);
+    assert_eq!(out.len(), 1, "the end of the stream decides");
+    let mut d = XbusDecoder::new();
+    let mut out = Vec::new();
+    d.push(&s, &mut out);
+    for _ in 0..60 {
+        d.push(&m, &mut out);
+    }
+    assert_eq!(out.len(), 61, "once the claimed bytes are there");
+    assert_eq!(d.stats().checksum_errors, 1);
+}
+
+/// Decoding the same bytes in one chunk, byte by byte and in odd pieces gives the same
+/// samples, counts and events: on streams made to confuse a decoder.
+#[test]
+fn decoders_do_not_depend_on_how_the_stream_is_cut() {
+    let m = hand_message();
+    let goto_config = xbus::go_to_config(); // FA FF 30 00 D1
+    let mut streams: Vec<(Protocol, Vec<u8>)> = Vec::new();
+    // A false header whose claimed bytes hold a complete message, then a message.
+    let mut a = vec![0xFA, 0xFF, 0x00, 0x08];
+    a.extend(&goto_config);
+    a.extend([1, 2, 3, 4]);
+    a.extend(&m);
+    streams.push((Protocol::Xbus, a));
+    // A genuine message whose data holds a complete message (GoToConfig inside floats).
+    let mut data = vec![0x40, 0x20, 12];
+    data.extend(&goto_config);
+    data.extend([0x3F, 0x80, 0x00, 0x00, 0x00, 0x00, 0x00]);
+    let mut b = xbus::message(0xFF, 0x36, &data);
+    b.extend(&m);
+    b.extend(&m[..7]);
+    streams.push((Protocol::Xbus, b));
+    // A damaged message followed by garbage holding FA bytes, then messages.
+    let mut c = m.clone();
+    c[10] ^= 4;
+    c.extend([0xFA, 0x02, 0x36, 0x10, 0xFA, 0xFF]);
+    c.extend(&m);
+    c.extend(&m);
+    streams.push((Protocol::Xbus, c));
+    // Lines: an over-long line, CRLF, a header later, garbage.
+    let mut l =
+        b"#fewimu-line 1 rate_hz=10 format=csv sensors=a channels=counter,acc_x,acc_y,acc_z\r\n"
+            .to_vec();
+    l.extend(b"a,1,0,0,9.8\r\n");
+    l.extend(vec![b'5'; 1100]);
+    l.extend(b"\na,2,0,0,9.8\n");
+    l.extend([0xFF, 0xFE, b'\n']);
+    l.extend(b"a,4,0,0,9.8\n#fewimu-line 1 rate_hz=10 format=csv sensors=a channels=counter,acc_x,acc_y,acc_z\na,0,1,1,1\na,1,1");
+    streams.push((Protocol::Line, l));
+    for (k, (p, bytes)) in streams.iter().enumerate() {
+        let run = |sizes: &[usize]| {
+            let mut d = fewimu_sensors::decoder(*p);
+            let mut out = Vec::new();
+            let mut events = Vec::new();
+            let mut i = 0;
+            let mut j = 0;
+            while i < bytes.len() {
+                let n = sizes[j % sizes.len()].min(bytes.len() - i);
+                d.push(&bytes[i..i + n], &mut out);
+                events.extend(d.drain_events());
+                i += n;
+                j += 1;
+            }
+            d.finish(&mut out);
+            events.extend(d.drain_events());
+            (out, d.stats(), events)
+        };
+        let whole = run(&[bytes.len()]);
+        assert!(!whole.0.is_empty(), "stream {k}");
+        for sizes in [&[1usize][..], &[2, 3], &[7, 1, 64]] {
+            let cut = run(sizes);
+            assert_eq!(cut.0, whole.0, "stream {k}, pieces {sizes:?}: samples");
+            assert_eq!(cut.1, whole.1, "stream {k}, pieces {sizes:?}: stats");
+            assert_eq!(cut.2, whole.2, "stream {k}, pieces {sizes:?}: events");
+        }
+        if k == 0 {
+            assert_eq!(whole.0.len(), 1);
+            assert_eq!(
+                whole.1.messages, 2,
+                "the GoToConfig inside the false frame is read"
+            );
+        }
+        if k == 1 {
+            assert_eq!(whole.0.len(), 2, "the genuine message and the one after it");
+            assert_eq!(whole.1.truncated_bytes, 7);
+        }
+        if k == 3 {
+            assert_eq!(whole.0.len(), 4);
+            assert_eq!(whole.1.resyncs, 2, "the over-long line and the binary one");
+            assert_eq!(whole.1.truncated_bytes, 5);
+            let e = &whole.2;
+            assert!(
+                e.iter()
+                    .any(|e| e.message == "line 3 at byte 96: longer than 1024 bytes, skipped"),
+                "{e:?}"
+            );
+            let h: Vec<u64> = e
+                .iter()
+                .filter(|e| e.kind == EventKind::Header)
+                .map(|e| e.offset)
+                .collect();
+            assert_eq!(h, [0, 1224], "a header's offset is its own line's");
+        }
+    }
 }
 
 #[test]
