@@ -8,6 +8,8 @@ import { runAll, runParse, format } from './cases.mjs';
 import { runContacts } from './contacts.mjs';
 import { runBiometrics } from './biometrics.mjs';
 import { runReconstruction } from './reconstruction.mjs';
+import { runSensorsDecode, runSensorsLatency, samplesOf, encodeTiled, realTimeChunks } from './sensors.mjs';
+import { installFakeSerial } from '../e2e/fake-serial.mjs';
 
 const DATA = resolve(process.env.FEWIMU_DATA ?? join(ROOT, '../shared/data'));
 const FILES = {
@@ -56,6 +58,8 @@ if (reconFiles) {
   const { rows, summary } = runReconstruction(fewimu, reconFiles, () => performance.now());
   console.log(format(rows, reconTitle(`Node ${process.version}`, summary)));
 }
+const sensorsTitle = (where) => `live sensors: decode throughput, wasm in ${where} (median of 5 runs; ratio = wasm time / baseline time over the same bytes)`;
+if (files) console.log(format(runSensorsDecode(fewimu, files.lowerBack, () => performance.now()), sensorsTitle(`Node ${process.version}`)));
 
 writeFileSync(
   join(ROOT, 'wasm-tests/bench/index.html'),
@@ -68,12 +72,14 @@ import { runAll, runParse, format } from './cases.mjs';
 import { runContacts } from './contacts.mjs';
 import { runBiometrics } from './biometrics.mjs';
 import { runReconstruction } from './reconstruction.mjs';
+import { runSensorsDecode } from './sensors.mjs';
 await init();
 window.rows = runAll(fewimu, () => performance.now());
 window.runParse = (files) => runParse(fewimu, files, BVHLoader, () => performance.now());
 window.runContacts = (bytes) => runContacts(fewimu, bytes, () => performance.now());
 window.runBiometrics = (bytes) => runBiometrics(fewimu, bytes, () => performance.now());
 window.runReconstruction = (files) => runReconstruction(fewimu, files, () => performance.now());
+window.runSensorsDecode = (bytes) => runSensorsDecode(fewimu, bytes, () => performance.now());
 document.getElementById('out').textContent = format(window.rows, 'wasm in this browser');
 </script>`,
 );
@@ -94,6 +100,8 @@ try {
     console.log(format(contacts, `ground contacts, wasm in headless Chromium ${version} (median of 5 runs)`));
     const biometrics = await site.page.evaluate((encoded) => window.runBiometrics(Uint8Array.from(atob(encoded), (c) => c.charCodeAt(0))), b64.lowerBack);
     console.log(format(biometrics, `soft biometrics, wasm in headless Chromium ${version} (features: median of 9 runs; training: one run)`));
+    const sensors = await site.page.evaluate((encoded) => window.runSensorsDecode(Uint8Array.from(atob(encoded), (c) => c.charCodeAt(0))), b64.lowerBack);
+    console.log(format(sensors, sensorsTitle(`headless Chromium ${version}`)));
   }
   if (reconFiles) {
     const b64 = Object.fromEntries(Object.entries(reconFiles).map(([k, v]) => [k, Buffer.from(v).toString('base64')]));
@@ -106,5 +114,24 @@ try {
   }
 } finally {
   await site.close();
+}
+
+// Live sensors end to end: three fake serial ports fed in real time → the built app's
+// live worker → the pose on screen (needs web/dist: npm run build).
+const trial = ['1-1_lb.txt', '1-1_lf.txt', '1-1_rf.txt'].map((f) => join(DATA, 'voisard2023_ipol_gait_imu/GaitData', f));
+if (trial.every((f) => existsSync(f)) && existsSync(join(ROOT, 'web/dist/index.html'))) {
+  const streams = trial.map((f) => {
+    const s = samplesOf(fewimu, new Uint8Array(readFileSync(f)));
+    return realTimeChunks(encodeTiled(fewimu, s, 'xbus', 1), (s.counter[s.n - 1] + 1) / s.rateHz);
+  });
+  const seconds = 30;
+  const lat = await runSensorsLatency({ openSite, installFakeSerial, streams, seconds });
+  console.log(`\nlive sensors end to end in headless Chromium ${lat.version}: 3 fake serial ports (Voisard 1-1 lower back, left and right foot, Xbus at 100 Hz) fed in real time for ${seconds} s,`);
+  console.log(`  setup G [1 2 5], GCCMR, a base of 16 motions of the default image (mirrored); latency from the bytes' arrival to the pose on screen over the last ${lat.n} poses:`);
+  console.log(`  median ${lat.median.toFixed(1)} ms, p95 ${lat.p95.toFixed(1)} ms (aim ≤ 100 ms); ${lat.frames} frames reconstructed`);
+  console.log(`  of which bytes → pose message on the main thread (decode, frames, reconstruction, FK in the live worker): median ${lat.receivedMedian.toFixed(1)} ms, p95 ${lat.receivedP95.toFixed(1)} ms;`);
+  console.log(`  the rest waits for the next animation frame: median frame interval ${lat.frameMs.toFixed(0)} ms at quality ${lat.quality} (WebGL on the CPU: SwiftShader)`);
+} else {
+  console.log('\n(live sensors end to end skipped: needs the Voisard trial 1-1 in FEWIMU_DATA and web/dist)');
 }
 console.log('\n  (the page is wasm-tests/bench/index.html: serve the repository root and open it in any browser)');

@@ -9,7 +9,7 @@
 //   __fakeSerial.deny('NotFoundError', message)  // …or rejects (NotFoundError, SecurityError, …)
 //   __fakeSerial.grant(id)                       // listed by getPorts() from now on
 //   __fakeSerial.push(id, base64Chunks)          // queued, enqueued while the port is open
-//   __fakeSerial.play(id, {intervalMs})          // → promise: every queued chunk enqueued
+//   __fakeSerial.play(id, {intervalMs, paceMs})  // → promise: every queued chunk enqueued
 //   __fakeSerial.disconnect(id)                  // the readable errors (NetworkError), 'disconnect' fires
 //   __fakeSerial.reconnect(id)                   // 'connect' fires: the device is back
 //   __fakeSerial.info(id)                        // {opens, baudRate, open, written: [[bytes]…], queued}
@@ -122,14 +122,22 @@ export function installFakeSerial() {
       for (const c of chunks) p.queue.push(Uint8Array.from(atob(c), (ch) => ch.charCodeAt(0)));
       return p.queue.length;
     },
-    /** Enqueues the queued chunks, `perTick` every `intervalMs`, while the port is open. */
-    play(id, { intervalMs = 5, perTick = 1 } = {}) {
+    /** Enqueues the queued chunks, `perTick` every `intervalMs`, while the port is open;
+     * with `paceMs`, chunk k is due `k · paceMs` after the start instead (a real-time
+     * feed that catches up when the page's timers run late). */
+    play(id, { intervalMs = 5, perTick = 1, paceMs = 0 } = {}) {
       const p = byId(id);
+      const t0 = performance.now();
+      let sent = 0;
       return new Promise((resolve) => {
         const tick = () => {
           if (!p.queue.length) return resolve(true);
           if (!p.controller) return resolve(false);
-          for (let k = 0; k < perTick; k++) if (!p.step()) break;
+          const n = paceMs ? Math.floor((performance.now() - t0) / paceMs) + 1 - sent : perTick;
+          for (let k = 0; k < n; k++) {
+            if (!p.step()) break;
+            sent++;
+          }
           setTimeout(tick, intervalMs);
         };
         tick();

@@ -16,7 +16,8 @@
 // shows a pose and the latency. Writes docs/screenshot-sensors.png.
 import { test, before, after } from 'node:test';
 import assert from 'node:assert/strict';
-import { existsSync, readFileSync, copyFileSync } from 'node:fs';
+import { existsSync, readFileSync, copyFileSync, writeFileSync, mkdtempSync } from 'node:fs';
+import { tmpdir } from 'node:os';
 import { join, resolve } from 'node:path';
 import { openSite, appReady, ROOT } from './harness.mjs';
 import { installFakeSerial } from './fake-serial.mjs';
@@ -315,6 +316,11 @@ test('calibration: the trial’s still start gives gravity and bias; walking is 
   await feed(lb.rows.slice(0, 20));
   await until(page, () => document.querySelectorAll('.ss-port[data-state="open"] .ss-sensor').length >= 1);
   await page.selectOption('.ss-port[data-state="open"] .ss-site', 'trunk');
+  // The output rate: the configuration messages go to the port as the encoder writes them.
+  await page.selectOption('.ss-port[data-state="open"] .ss-xbus-rate', '100');
+  await until(page, (i) => window.__fakeSerial.info(i).written.length > 0, id);
+  const written = (await page.evaluate((i) => window.__fakeSerial.info(i).written, id)).flat();
+  assert.deepEqual(written, Array.from(fewimu.xbusConfigure(100)));
   await page.click('#ss-calibrate');
   await feed(lb.rows.slice(20, 300));
   await until(page, () => document.querySelector('#sensors').dataset.calibration === 'done');
@@ -401,5 +407,37 @@ test('replay of a database recording at ×10 drives the reconstruction: a pose a
   console.log(`# replay ×1: latency bytes → pose on screen median ${lat.median.toFixed(0)} ms, p95 ${lat.p95.toFixed(0)} ms over ${lat.n} poses drawn (${lat.work}; quality ${lat.quality})`);
   assert.ok(lat.median > 0 && lat.median < 1000, JSON.stringify(lat));
   await page.click('#ss-replay-stop');
+  assert.deepEqual(site.errors, []);
+});
+
+test('replay of files: an IMU text file and a capture of line-protocol bytes, as fast as possible', { skip }, async () => {
+  const { page } = site;
+  await page.evaluate(() => document.querySelectorAll('.ss-port .ss-disconnect').forEach((b) => b.click()));
+  const dir = mkdtempSync(join(tmpdir(), 'fewimu-sensors-'));
+  const rf = source('3-1_rf.txt');
+  const cap = encode('line', ['rf'], [rf.rows], { seed: 3, garbageEvery: 40, garbageLen: 5 });
+  const capture = join(dir, 'capture-3-1_rf.bin');
+  writeFileSync(capture, cap.bytes);
+  await page.setInputFiles('#ss-replay-file', [join(TRIAL, '3-1_lb.txt'), capture]);
+  await page.selectOption('#ss-replay-speed', 'Infinity');
+  await page.click('#ss-replay');
+  await until(page, () => document.querySelector('#sensors').dataset.replay === 'done', null, 60_000);
+  await page.waitForTimeout(500);
+  const lb = source('3-1_lb.txt');
+  const sensors = await page.evaluate(() => window.fewimu.sections.sensors.sensors.map((s) => ({ id: s.id, site: s.site, samples: s.samples, dropped: s.dropped })));
+  const ports = await page.evaluate(() => window.fewimu.sections.sensors.ports.map((p) => ({ label: p.label, stats: p.stats })));
+  const fromText = sensors.find((s) => s.id === 'bus-FF');
+  const fromCapture = sensors.find((s) => s.id === 'rf');
+  assert.equal(fromText.samples, lb.rows.length, JSON.stringify(sensors));
+  assert.equal(fromText.site, 'trunk');
+  assert.equal(fromText.dropped, lb.gaps, 'the file’s gap rows are dropped packets');
+  assert.equal(fromCapture.samples, cap.delivered.length);
+  assert.equal(fromCapture.site, 'rankle');
+  const capPort = ports.find((p) => /capture/.test(p.label));
+  assert.equal(capPort.stats.resyncs, cap.inj.garbage, JSON.stringify(capPort));
+  console.log(`# file replay: ${JSON.stringify(sensors)}`);
+  // The file input is cleared so that the database recording is replayed next time.
+  await page.setInputFiles('#ss-replay-file', []);
+  await page.evaluate(() => document.querySelectorAll('.ss-port .ss-remove').forEach((b) => b.click()));
   assert.deepEqual(site.errors, []);
 });

@@ -944,6 +944,9 @@ export function mountSensors(root, bridge = window.fewimu?.bridge) {
       }
       if (streams.length > MAX_SENSORS) throw new Error(`${name}: ${streams.length} sensors, at most ${MAX_SENSORS} play at once`);
       replay = { conns: [], name, speed, t0: performance.now(), durationS: Math.max(...streams.map((s) => s.durationS)) };
+      // The latency figures are this replay's.
+      latencies.length = 0;
+      received.length = 0;
       root.dataset.replay = 'running';
       for (const s of streams) {
         const port = new ReplayPort(s.bytes, { durationS: s.durationS, speed, label: `replay · ${s.label}` });

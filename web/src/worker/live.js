@@ -454,7 +454,8 @@ function replayFile({ id, bytes, name, protocol }) {
     const u8 = new Uint8Array(bytes);
     if (/\.(bin|xbus|mtb|line|cap)$/i.test(name) || !fewimu.detectFormat(u8)) {
       // A capture: decode once to learn its sensors and rates, for the pacing.
-      const dec = new fewimu.SensorDecoder(protocol === 'line' || protocol === 'xbus' ? protocol : 'auto');
+      // The bytes say their protocol (the encoding choice is for text files).
+      const dec = new fewimu.SensorDecoder('auto');
       const b1 = dec.push(u8);
       const b2 = dec.finish();
       const samples = b1.len + b2.len;
@@ -466,7 +467,7 @@ function replayFile({ id, bytes, name, protocol }) {
       if (!samples) throw new Error(`${name}: no sample decoded (${stats.bytes} bytes, ${stats.discardedBytes} discarded, ${stats.checksumErrors} checksum errors): not an Xbus or line-protocol capture, nor an IMU text file the readers know`);
       const rate = sensors.find((s) => s.rateHz > 0)?.rateHz ?? 100;
       const perSensor = samples / Math.max(1, sensors.length);
-      const streams = [{ label: name, protocol: protocol === 'auto' ? 'auto' : protocol, bytes: u8, samples, durationS: perSensor / rate, sensors: sensors.map((s) => ({ id: s.id, site: null })) }];
+      const streams = [{ label: name, protocol: 'auto', bytes: u8, samples, durationS: perSensor / rate, sensors: sensors.map((s) => ({ id: s.id, site: null })) }];
       post({ type: 'reply', id, ok: true, result: { name, streams } }, [u8.buffer]);
       return;
     }
