@@ -195,7 +195,11 @@ fn configuration_calibration_and_assembly() {
         .collect();
     let c = calibrate_still(&acc, &gyr, 100.0, Some(vec![0.0, 1.0, 0.0])).unwrap();
     assert!((c.gravity()[0] - 1.0).abs() < 1e-6);
-    assert!((c.gyro_bias()[2] - 0.02).abs() < 1e-5, "{:?}", c.gyro_bias());
+    assert!(
+        (c.gyro_bias()[2] - 0.02).abs() < 1e-5,
+        "{:?}",
+        c.gyro_bias()
+    );
     let up = c.apply_acc(&[9.81, 0.0, 0.0]);
     assert!((up[1] - 9.81).abs() < 1e-5 && up[0].abs() < 1e-5, "{up:?}");
     let g = c.apply_gyr(&[0.0, 0.0, 0.02]);

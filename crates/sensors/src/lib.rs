@@ -58,7 +58,7 @@ pub struct SensorInfo {
     pub id: String,
     /// Declared output rate, Hz, where the stream declares one.
     pub rate_hz: Option<f64>,
-    /// The device, where known (the line header's `device=`, "Xsens MTi/MTw" for Xbus).
+    /// The device, where known (the line header's `device=`, [`xbus::DEVICE`] for Xbus).
     pub device: Option<String>,
     /// Unit of [`Sample::mag`].
     pub mag_unit: String,
@@ -164,8 +164,10 @@ pub trait Decoder {
     /// Decodes `bytes` (the next chunk of the stream, of any size), appending every
     /// complete sample to `out`.
     fn push(&mut self, bytes: &[u8], out: &mut Vec<Sample>);
-    /// The stream ended: decodes what can still be decoded (a last line without a
-    /// newline) and counts the bytes of an unfinished frame as truncated.
+    /// The stream ended: decodes what can still be decoded (an Xbus message held back
+    /// behind a false preamble) and counts the bytes of an unfinished frame (or of a last
+    /// line without its newline: a number cut off would decode to a wrong value) as
+    /// truncated.
     fn finish(&mut self, out: &mut Vec<Sample>);
     /// The counts so far.
     fn stats(&self) -> Stats;

@@ -11,7 +11,7 @@
 //!   spaces: `rate_hz` (required), `format=csv|ndjson` (required), `sensors` (required:
 //!   comma-separated ids of `[A-Za-z0-9_.-]`, at most 16), `channels` (required for CSV:
 //!   the columns after the sensor id), `acc_unit=m/s^2|g`, `gyr_unit=rad/s|deg/s`,
-//!   `mag_unit` (kept as given), `counter_mod` (the counter wraps there; default 2³²),
+//!   `mag_unit` (kept as given), `counter_mod` (the counter wraps there; default: never, a plain integer),
 //!   `checksum=none|xor`, `device`. Unknown keys are ignored (a later version may add
 //!   some); a second header replaces the first (the device restarted).
 //! * Channels: `counter`, `time_s`, `acc_x acc_y acc_z`, `gyr_x gyr_y gyr_z`,
@@ -213,10 +213,15 @@ impl Header {
             device: None,
         };
         let (mut rate, mut format) = (false, false);
+        let mut seen: Vec<&str> = Vec::new();
         for w in words {
             let Some((k, v)) = w.split_once('=') else {
                 return Err(format!("{w:?} is not key=value"));
             };
+            if seen.contains(&k) {
+                return Err(format!("{k} is given twice"));
+            }
+            seen.push(k);
             match k {
                 "rate_hz" => {
                     h.rate_hz = v
@@ -508,15 +513,11 @@ impl LineDecoder {
             let Some(star) = text.rfind('*') else {
                 return Err(Bad::Malformed("no *HH checksum".into()));
             };
-            let want = u8::from_str_radix(&text[star + 1..], 16)
-                .ok()
-                .filter(|_| text.len() - star == 3)
-                .ok_or_else(|| {
-                    Bad::Malformed(format!(
-                        "checksum {:?} is not two hex digits",
-                        &text[star + 1..]
-                    ))
-                })?;
+            let hex = &text[star + 1..];
+            let want = (hex.len() == 2 && hex.bytes().all(|b| b.is_ascii_hexdigit()))
+                .then(|| u8::from_str_radix(hex, 16).ok())
+                .flatten()
+                .ok_or_else(|| Bad::Malformed(format!("checksum {hex:?} is not two hex digits")))?;
             if xor(&raw[..star]) != want {
                 return Err(Bad::Checksum);
             }

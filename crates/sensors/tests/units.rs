@@ -554,3 +554,23 @@ fn encoder_refuses_what_it_cannot_send() {
     let e = encode(Protocol::Line, &bad, &samples[..1], &Options::default()).unwrap_err();
     assert!(e.to_string().contains("sensor id"), "{e}");
 }
+
+#[test]
+fn line_header_and_checksum_strictness() {
+    let e = fewimu_sensors::line::Header::parse(
+        "#fewimu-line 1 rate_hz=10 format=csv sensors=a sensors=b channels=acc_x,acc_y,acc_z",
+    )
+    .unwrap_err();
+    assert_eq!(e, "sensors is given twice");
+    let body = "a,1,2,3";
+    let cs = fewimu_sensors::line::xor(body.as_bytes());
+    let text = format!(
+        "#fewimu-line 1 rate_hz=10 format=csv sensors=a channels=acc_x,acc_y,acc_z checksum=xor\n{body}*+F\n{body}*{cs:02x}\n"
+    );
+    let (s, _, st) = decode_all(Protocol::Line, text.as_bytes());
+    assert_eq!(
+        (s.len(), st.malformed, st.checksum_errors),
+        (1, 1, 0),
+        "lower-case hex is fine, a sign is not"
+    );
+}
