@@ -57,5 +57,6 @@ CREATE INDEX IF NOT EXISTS trc_data_marker_idx ON trc_data (marker_id);
 CREATE INDEX IF NOT EXISTS imu_file_motion_idx ON imu_file (motion_id);
 CREATE INDEX IF NOT EXISTS imu_data_sensor_idx ON imu_data (sensor_id);
 CREATE INDEX IF NOT EXISTS imu_data_joint_idx ON imu_data (joint_id);
+CREATE INDEX IF NOT EXISTS imu_orientation_sensor_idx ON imu_orientation (sensor_id); -- 014_sensor_recording.sql
 
 -- 009_physics.sql: motion_id leads the primary key.

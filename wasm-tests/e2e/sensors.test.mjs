@@ -83,8 +83,12 @@ function injected(n, { garbageEvery = 0, corruptEvery = 0, dropEvery = 0 }) {
   return { lost, corrupted, garbage, dropped: [...lost].length - corrupted };
 }
 
-/** Encodes rows of several sensors (interleaved by counter) into one stream. */
-function encode(protocol, ids, parts, faults) {
+/** A synthetic orientation for the Xbus stream (the Voisard text has none): a slow turn about z. */
+const quatOf = (counter) => [Math.cos(counter * 0.005), 0, 0, Math.sin(counter * 0.005)].map(Math.fround);
+
+/** Encodes rows of several sensors (interleaved by counter) into one stream, with
+ * quaternions from `quatOf` when `withQuat`. */
+function encode(protocol, ids, parts, faults, withQuat = false) {
   const all = [];
   parts.forEach((rows, k) => rows.forEach((r) => all.push({ k, ...r })));
   all.sort((a, b) => a.counter - b.counter || a.k - b.k);
@@ -93,7 +97,7 @@ function encode(protocol, ids, parts, faults) {
   const counter = Float64Array.from(all, (r) => r.counter);
   const timeS = Float64Array.from(all, (r) => r.counter / 100);
   const pick = (from, len) => Float32Array.from(all.flatMap((r) => r.v.slice(from, from + len)));
-  const bytes = fewimu.encodeSensors(protocol, JSON.stringify(ids), 100, sensor, counter, timeS, pick(0, 3), pick(3, 3), pick(6, 3), new Float32Array(0), JSON.stringify(faults));
+  const bytes = fewimu.encodeSensors(protocol, JSON.stringify(ids), 100, sensor, counter, timeS, pick(0, 3), pick(3, 3), pick(6, 3), withQuat ? Float32Array.from(all.flatMap((r) => quatOf(r.counter))) : new Float32Array(0), JSON.stringify(faults));
   const inj = injected(n, faults);
   const delivered = all.filter((_, i) => !inj.lost.has(i));
   return { bytes, all, delivered, inj };
@@ -165,8 +169,8 @@ test('three sensors recorded through garbage, corruption, drops, split frames an
   // Port A: the lower back over Xbus, in two parts with a disconnect between them.
   const cut = Math.floor(lb.rows.length * 0.45);
   const xFaults = { seed: 7, garbageEvery: 53, garbageLen: 9, corruptEvery: 89, dropEvery: 127 };
-  const a1 = encode('xbus', ['lb'], [lb.rows.slice(0, cut)], xFaults);
-  const a2 = encode('xbus', ['lb'], [lb.rows.slice(cut)], { ...xFaults, seed: 8 });
+  const a1 = encode('xbus', ['lb'], [lb.rows.slice(0, cut)], xFaults, true);
+  const a2 = encode('xbus', ['lb'], [lb.rows.slice(cut)], { ...xFaults, seed: 8 }, true);
   // Port B: both feet over the line protocol (one port, two sensor ids), with checksums.
   const lFaults = { seed: 9, garbageEvery: 61, garbageLen: 12, corruptEvery: 101, dropEvery: 149, checksum: true };
   const b = encode('line', ['lf', 'rf'], [lf.rows, rf.rows], lFaults);
@@ -262,6 +266,19 @@ test('three sensors recorded through garbage, corruption, drops, split frames an
       for (let k = 0; k < 9; k++) assert.equal(Math.fround(g[2 + k]), Math.fround(r.v[k]), `${joint} counter ${r.counter} channel ${k}`);
     });
   }
+  // The Xbus quaternions are in imu_orientation, one per sample, exactly; the line sensors sent none.
+  const oq = await page.evaluate((id) => window.fewimu.bridge.call('sql', {
+    sql: 'SELECT o.frame, o.quat_w, o.quat_x, o.quat_y, o.quat_z FROM imu_file f JOIN imu_orientation o ON o.file_id = f.id WHERE f.motion_id = ? ORDER BY f.id, o.frame',
+    params: [id],
+  }), motionId);
+  const orientations = oq.statements[0].rows;
+  assert.equal(orientations.length, expected.lowerback.length, 'a quaternion per Xbus sample, none for the line sensors');
+  expected.lowerback.forEach((r, i) => {
+    assert.equal(orientations[i][0], r.counter - expected.lowerback[0].counter);
+    const q = quatOf(r.counter);
+    for (let k = 0; k < 4; k++) assert.equal(Math.fround(orientations[i][1 + k]), q[k], `quaternion of counter ${r.counter}`);
+  });
+
   // Every missing frame is a gap of the source, an injected drop or a corrupted frame.
   const lbAll = new Set(lb.rows.map((r) => r.counter));
   const lbGot = new Set(expected.lowerback.map((r) => r.counter));
@@ -284,7 +301,7 @@ test('three sensors recorded through garbage, corruption, drops, split frames an
   await until(page, () => window.fewimu.sections.sensors.lastCsv);
   const csv = await page.evaluate(() => window.fewimu.sections.sensors.lastCsv);
   const lines = csv.text.trim().split('\n');
-  assert.equal(lines[0], 'sensor,site,counter,time_s,acc_x_mps2,acc_y_mps2,acc_z_mps2,gyr_x_rads,gyr_y_rads,gyr_z_rads,mag_x,mag_y,mag_z');
+  assert.equal(lines[0], 'sensor,site,counter,time_s,acc_x_mps2,acc_y_mps2,acc_z_mps2,gyr_x_rads,gyr_y_rads,gyr_z_rads,mag_x,mag_y,mag_z,quat_w,quat_x,quat_y,quat_z');
   assert.equal(lines.length - 1, want);
   const bySite = { trunk: expected.lowerback, lankle: expected.lfoot, rankle: expected.rfoot };
   const seen = { trunk: 0, lankle: 0, rankle: 0 };
@@ -295,6 +312,8 @@ test('three sensors recorded through garbage, corruption, drops, split frames an
     const r = rows[seen[f[1]]++];
     assert.equal(Number(f[2]), r.counter, line);
     for (let k = 0; k < 9; k++) assert.equal(Math.fround(Number(f[4 + k])), Math.fround(r.v[k]), line);
+    const q = f[1] === 'trunk' ? quatOf(r.counter).map(String) : ['', '', '', ''];
+    for (let k = 0; k < 4; k++) assert.equal(f[13 + k] === '' ? '' : String(Math.fround(Number(f[13 + k]))), q[k], line);
   }
   console.log(`# stored and exported ${want} samples of 3 sensors exactly (motion ${motionId})`);
 });

@@ -35,9 +35,10 @@ pub use files::{
 };
 pub use motion::JsMotion;
 pub use reconstruction::{
-    delete_knowledge_base, ensure_knowledge_base_tables, estimate_contacts, knowledge_bases_json,
-    load_knowledge_base, put_knowledge_base, reconstruction_motion, simulate_input,
-    skeletal_takes_of_query, JsInput, JsKnowledgeBase, JsKnowledgeBaseBuilder, JsReconstruction,
+    delete_knowledge_base, ensure_knowledge_base_tables, ensure_sensor_recording_tables,
+    estimate_contacts, knowledge_bases_json, load_knowledge_base, put_knowledge_base,
+    reconstruction_motion, simulate_input, skeletal_takes_of_query, JsInput, JsKnowledgeBase,
+    JsKnowledgeBaseBuilder, JsReconstruction,
 };
 pub use sensors::{
     calibrate_still, encode_sensors, xbus_configure, JsFrameAssembler, JsSampleBatch,

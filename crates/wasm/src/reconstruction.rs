@@ -992,6 +992,20 @@ pub fn ensure_knowledge_base_tables(db: &SqlJsDatabase) -> Result<(), JsError> {
     e.execute_batch(file.sql).map_err(|e| js_error(F, e))
 }
 
+/// Creates the sensor-recording tables (`schema/014_sensor_recording.sql`:
+/// `imu_recording`, `imu_orientation`) in a database made before they existed; a no-op
+/// where they do.
+#[wasm_bindgen(js_name = ensureSensorRecordingTables)]
+pub fn ensure_sensor_recording_tables(db: &SqlJsDatabase) -> Result<(), JsError> {
+    const F: &str = "ensureSensorRecordingTables";
+    let file = fewimu_motiondb::SCHEMA_FILES
+        .iter()
+        .find(|f| f.name.starts_with("014_sensor_recording"))
+        .ok_or_else(|| js_error(F, "this build's schema has no imu_recording table"))?;
+    let mut e = SqlJsEngine::new(db);
+    e.execute_batch(file.sql).map_err(|e| js_error(F, e))
+}
+
 /// Stores `kb` in the database under `name` (replacing a base of that name), with the
 /// query that selected its motions, when it was built (`created`, ISO 8601), how long
 /// (`buildMs`) and its takes (`takesJson`: `[{motionId, fileTable, fileId, frames}]`).

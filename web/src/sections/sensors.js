@@ -751,11 +751,12 @@ export function mountSensors(root, bridge = window.fewimu?.bridge) {
         p.gyr.push(m.gyr[3 * i + k]);
         p.mag.push(m.mag[3 * i + k]);
       }
+      for (let k = 0; k < 4; k++) p.quat.push(m.quat?.[4 * i + k] ?? NaN);
       r.samples++;
     }
   }
 
-  const emptyPending = () => ({ sensor: [], frame: [], acc: [], gyr: [], mag: [] });
+  const emptyPending = () => ({ sensor: [], frame: [], acc: [], gyr: [], mag: [], quat: [] });
 
   async function startRecording() {
     recordBtn.disabled = true;
@@ -815,6 +816,7 @@ export function mountSensors(root, bridge = window.fewimu?.bridge) {
         acc: Float32Array.from(p.acc),
         gyr: Float32Array.from(p.gyr),
         mag: Float32Array.from(p.mag),
+        quat: Float32Array.from(p.quat),
         stats: portStats(),
         events: r.events.splice(0),
         annotations: recNotes.value,

@@ -11,7 +11,8 @@
 // keywords (found in the hierarchy, else added under 'miscellaneous') with one
 // `annotations` row each over the whole recording. What the schema has no column for —
 // the protocol, each sensor's first counter, site, magnetometer unit, calibration and
-// decoder counts, and the typed text — is one JSON row of `imu_recording`, created here.
+// decoder counts, and the typed text — is one JSON row of `imu_recording`; orientation
+// quaternions (Xsens MTData2) go into `imu_orientation` (schema/014_sensor_recording.sql).
 // Rows are appended as they come (about every second) and the database is saved in this
 // browser at most every few seconds (a save writes the whole image) and when the
 // recording stops, so a disconnect loses nothing and a crash at most the last seconds.
@@ -40,13 +41,8 @@ function one(db, sql, params) {
   return rows(db, sql, params)[0]?.[0] ?? null;
 }
 
-function ensureTable(db) {
-  db.exec(`CREATE TABLE IF NOT EXISTS imu_recording (
-    motion_id  INTEGER PRIMARY KEY REFERENCES motion (id),
-    started_at TEXT NOT NULL,
-    stopped_at TEXT,
-    meta       TEXT NOT NULL
-  )`);
+function ensureTable(db, fewimu) {
+  fewimu.ensureSensorRecordingTables(db); // schema/014_sensor_recording.sql, for images made before it
 }
 
 function jointId(db, name) {
@@ -91,9 +87,9 @@ function state(db, motionId) {
 }
 
 /** payload: {name, annotations, protocol?}: a new recording; → {motionId, name}. */
-export async function start(db, database, { name, annotations = '', startedAt = new Date().toISOString() }) {
+export async function start(db, fewimu, database, { name, annotations = '', startedAt = new Date().toISOString() }) {
   const title = String(name ?? '').trim() || `recording ${startedAt.slice(0, 19).replace('T', ' ')}`;
-  ensureTable(db);
+  ensureTable(db, fewimu);
   db.exec('BEGIN');
   try {
     db.run("INSERT INTO motion (name, file_type, source, synthesized) VALUES (?, 'imu', 'recorded', 0)", [title]);
@@ -158,6 +154,8 @@ export async function append(db, fewimu, database, p) {
     const st = db.prepare(`INSERT INTO imu_data (file_id, frame, sensor_id, joint_id, acc_x_mps2, acc_y_mps2, acc_z_mps2,
       gyr_x_rads, gyr_y_rads, gyr_z_rads, mag_x_ut, mag_y_ut, mag_z_ut) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)`);
     const v = (x) => (Number.isFinite(x) ? x : null);
+    const q = p.quat?.length === 4 * n ? p.quat : null;
+    const stq = q ? db.prepare('INSERT INTO imu_orientation (file_id, frame, sensor_id, quat_w, quat_x, quat_y, quat_z) VALUES (?, ?, ?, ?, ?, ?, ?)') : null;
     try {
       for (let i = 0; i < n; i++) {
         const f = fileOf[p.sensor[i]];
@@ -168,11 +166,13 @@ export async function append(db, fewimu, database, p) {
           v(p.acc[3 * i]), v(p.acc[3 * i + 1]), v(p.acc[3 * i + 2]),
           v(p.gyr[3 * i]), v(p.gyr[3 * i + 1]), v(p.gyr[3 * i + 2]),
           v(p.mag[3 * i]), v(p.mag[3 * i + 1]), v(p.mag[3 * i + 2])]);
+        if (q && [0, 1, 2, 3].every((k) => Number.isFinite(q[4 * i + k]))) stq.run([f.fileId, frame, f.sensorId, q[4 * i], q[4 * i + 1], q[4 * i + 2], q[4 * i + 3]]);
         f.maxFrame = frame;
         f.rows++;
       }
     } finally {
       st.free();
+      stq?.free();
     }
     let last = 0;
     for (const f of new Set(fileOf)) {
@@ -261,8 +261,15 @@ export function fileSamples(db, { table, fileId }) {
       out.gyr[3 * i + k] = val(r[4 + k]);
       out.mag[3 * i + k] = val(r[7 + k]);
     }
-    if (quat) for (let k = 0; k < 4; k++) out.quat[4 * i + k] = val(r[10 + k]);
+      if (quat) for (let k = 0; k < 4; k++) out.quat[4 * i + k] = val(r[10 + k]);
   });
+  if (!quat && one(db, "SELECT count(*) FROM sqlite_master WHERE type = 'table' AND name = 'imu_orientation'")) {
+    const at = new Map(Array.from(out.frame, (f, i) => [f, i]));
+    for (const r of rows(db, 'SELECT frame, quat_w, quat_x, quat_y, quat_z FROM imu_orientation WHERE file_id = ? ORDER BY frame', [fileId])) {
+      const i = at.get(r[0]);
+      if (i !== undefined) for (let k = 0; k < 4; k++) out.quat[4 * i + k] = r[1 + k];
+    }
+  }
   return out;
 }
 
@@ -281,7 +288,7 @@ export function csv(db, { motionId }) {
   const m = sources(db).find((s) => s.motionId === motionId);
   if (!m) throw new Error(`motion ${motionId} has no IMU recording in the open database`);
   const meta = recordingMeta(db, motionId);
-  const lines = ['sensor,site,counter,time_s,acc_x_mps2,acc_y_mps2,acc_z_mps2,gyr_x_rads,gyr_y_rads,gyr_z_rads,mag_x,mag_y,mag_z'];
+  const lines = ['sensor,site,counter,time_s,acc_x_mps2,acc_y_mps2,acc_z_mps2,gyr_x_rads,gyr_y_rads,gyr_z_rads,mag_x,mag_y,mag_z,quat_w,quat_x,quat_y,quat_z'];
   let samples = 0;
   for (const f of m.files) {
     const s = fileSamples(db, f);
@@ -291,6 +298,7 @@ export function csv(db, { motionId }) {
     const site = f.site ?? '';
     for (let i = 0; i < s.n; i++) {
       const a = [s.acc, s.gyr, s.mag].flatMap((x) => [csvNum(x[3 * i]), csvNum(x[3 * i + 1]), csvNum(x[3 * i + 2])]);
+      for (let k = 0; k < 4; k++) a.push(csvNum(s.quat[4 * i + k]));
       lines.push(`${name},${site},${s.frame[i] + c0},${csvNum(s.frame[i] / s.rateHz)},${a.join(',')}`);
     }
     samples += s.n;

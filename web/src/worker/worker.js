@@ -253,7 +253,7 @@ const actions = {
   /** The Sensors view: a new recording. payload: {name, annotations}. */
   async recordingStart(payload) {
     await ready();
-    return recording.start(database.currentDb(), database, payload);
+    return recording.start(database.currentDb(), fewimu, database, payload);
   },
 
   /** payload: see recording.append (samples of a recording, about every second). */
