@@ -1,5 +1,35 @@
 //! Packet counters: unwrapping and dropped-packet counting, shared by both decoders.
 
+use crate::{Event, EventKind, Sample, Stats, MAX_PENDING_EVENTS};
+
+/// Hands a decoded sample out, the same way for both decoders: its counter unwrapped by
+/// `counter` (the packets it skipped counted as dropped, a restart reported as an event
+/// naming sensor `id` and byte `at`), the sample counted.
+pub(crate) fn emit(
+    mut s: Sample,
+    counter: &mut Counter,
+    id: &str,
+    at: u64,
+    stats: &mut Stats,
+    events: &mut Vec<Event>,
+    out: &mut Vec<Sample>,
+) {
+    if let Some(c) = s.counter {
+        let step = counter.next(c);
+        s.counter = Some(step.unwrapped);
+        stats.dropped_packets += step.dropped;
+        if step.reset && events.len() < MAX_PENDING_EVENTS {
+            events.push(Event {
+                kind: EventKind::Reset,
+                offset: at,
+                message: format!("{id}: packet counter restarted at {c} (byte {at})"),
+            });
+        }
+    }
+    stats.samples += 1;
+    out.push(s);
+}
+
 /// What one counter value says.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub(crate) struct Step {

@@ -29,7 +29,7 @@
 //! round-trips (`f32`'s `Display`, JavaScript's `Math.fround(x).toString()`) decodes to
 //! the same bits.
 
-use crate::counter::Counter;
+use crate::counter::{emit, Counter};
 use crate::{Decoder, Event, EventKind, Sample, SensorInfo, Stats, MAX_PENDING_EVENTS};
 
 /// What a header line starts with.
@@ -552,20 +552,16 @@ impl LineDecoder {
                     h.counter_mod
                 )));
             }
-            let step = self.counters[sensor].next(c);
-            s.counter = Some(step.unwrapped);
-            self.stats.dropped_packets += step.dropped;
-            if step.reset {
-                let id = self.sensors[sensor].id.clone();
-                self.event(
-                    EventKind::Reset,
-                    at,
-                    format!("{id}: packet counter restarted at {c}"),
-                );
-            }
         }
-        self.stats.samples += 1;
-        out.push(s);
+        emit(
+            s,
+            &mut self.counters[sensor],
+            &self.sensors[sensor].id,
+            at,
+            &mut self.stats,
+            &mut self.events,
+            out,
+        );
         Ok(())
     }
 

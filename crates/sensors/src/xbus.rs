@@ -15,7 +15,7 @@
 //! device may send more than the app uses). Everything else it meets: acknowledgements of
 //! the configuration messages, Error messages, DeviceId, becomes an [`Event`].
 
-use crate::counter::Counter;
+use crate::counter::{emit, Counter};
 use crate::{Decoder, Event, EventKind, Sample, SensorInfo, Stats, MAX_PENDING_EVENTS};
 
 /// Every message starts with this byte.
@@ -631,21 +631,15 @@ impl XbusDecoder {
             }
             return;
         }
-        if let Some(c) = s.counter {
-            let step = self.counters[sensor].next(c);
-            s.counter = Some(step.unwrapped);
-            self.stats.dropped_packets += step.dropped;
-            if step.reset {
-                let id = self.sensors[sensor].id.clone();
-                self.event(
-                    EventKind::Reset,
-                    at,
-                    format!("{id}: packet counter restarted at {c} (byte {at})"),
-                );
-            }
-        }
-        self.stats.samples += 1;
-        out.push(s);
+        emit(
+            s,
+            &mut self.counters[sensor],
+            &self.sensors[sensor].id,
+            at,
+            &mut self.stats,
+            &mut self.events,
+            out,
+        );
     }
 }
 
