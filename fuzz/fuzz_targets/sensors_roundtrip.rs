@@ -182,6 +182,23 @@ fuzz_target!(|data: &[u8]| {
         }
         expected.push(e);
     }
+    // A complete, valid message can hide in a frame's data (a fuzzer makes such data
+    // easily; on real data it takes 5 exact bytes, e.g. `FA 10 F0 00 00`). Xbus framing
+    // cannot tell it from a real message: once a damaged frame makes the decoder search
+    // through such data it reads it (docs/sensors.md, "Resynchronisation and false
+    // preambles"), and the exact counts below no longer hold. Such a stream is recognised
+    // here without the decoder: it holds more valid messages, at any offset, than were sent.
+    let sent_messages = (inj.frames - inj.corrupted + inj.messages) as u64;
+    if protocol == Protocol::Xbus {
+        let valid_anywhere = (0..bytes.len())
+            .filter(|&i| fewimu_sensors::xbus::message_at(&bytes, i))
+            .count() as u64;
+        if valid_anywhere > sent_messages {
+            assert_eq!(st.samples, run.samples.len() as u64, "{st:?}");
+            assert_eq!(st.bytes, bytes.len() as u64);
+            return;
+        }
+    }
     assert_eq!(
         run.samples.len(),
         expected.len(),

@@ -574,3 +574,32 @@ fn line_header_and_checksum_strictness() {
         "lower-case hex is fine, a sign is not"
     );
 }
+
+/// The fuzzers' case: a damaged Xbus message whose data holds a complete, valid message
+/// (`FA 10 F0 00 00`). Framing cannot tell it from a real one, so it is read, and the
+/// damaged message's other bytes are skipped around it: one checksum error, two resyncs,
+/// and the message after them decoded.
+#[test]
+fn a_message_hidden_in_a_damaged_one_is_read() {
+    let mut data = vec![0x40, 0x20, 12, 0x3F, 0x80, 0, 0];
+    data.extend([0xFA, 0x10, 0xF0, 0x00, 0x00]);
+    data.extend([0x3F, 0x80, 0, 0, 0x3F, 0x80, 0, 0]);
+    data.truncate(15);
+    let mut bad = xbus::message(0x01, 0x36, &data);
+    let n = bad.len();
+    bad[n - 1] ^= 0x40;
+    let mut stream = xbus::message(0xFF, 0x31, &[]);
+    stream.extend(&bad);
+    stream.extend(hand_message());
+    for sizes in [stream.len(), 1] {
+        let mut d = XbusDecoder::new();
+        let s = decode_chunks(&mut d, &stream, &[sizes]);
+        let st = d.stats();
+        assert_eq!(s.len(), 1, "the message after the damaged one");
+        assert_eq!(
+            (st.checksum_errors, st.resyncs, st.messages),
+            (1, 2, 3),
+            "{st:?}"
+        );
+    }
+}
