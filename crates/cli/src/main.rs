@@ -411,7 +411,8 @@ struct ReconstructEvalCmd {
     #[arg(long, value_enum, value_delimiter = ',', default_value = "annotated")]
     contacts: Vec<reconstruct::ContactSource>,
     /// Scenarios of §3.5.2.1: db1 (all actors), db2 (the test actor only), db3 (other
-    /// actors only), comma-separated.
+    /// actors only); style (other styles only: Bandai Namco leave-one-style-out),
+    /// comma-separated.
     #[arg(long, value_enum, value_delimiter = ',', default_value = "db1")]
     scenario: Vec<reconstruct::Scenario>,
     /// Add every base clip mirrored left↔right (the …M bases).
@@ -459,6 +460,10 @@ struct ReconstructEvalCmd {
     /// Threads over the test motions (the per-frame times are per thread).
     #[arg(long, default_value_t = 1)]
     threads: usize,
+    /// Also report each run's retrieval lower bound (`lower_bound_cm`: the closest base
+    /// pose per frame, root-aligned, by brute force over the scenario's base).
+    #[arg(long)]
+    lower_bound: bool,
     /// One JSON object with a `runs` list.
     #[arg(long)]
     json: bool,
@@ -887,6 +892,7 @@ impl ReconstructEvalCmd {
             noise: c.noise,
             seed: c.seed,
             threads: c.threads,
+            lower_bound: c.lower_bound,
             json: c.json,
         };
         reconstruct::eval(&args, out)

@@ -12,7 +12,7 @@ use fewimu_contacts::FootState;
 use fewimu_kinematics::Motion;
 use fewimu_motiondb::import::names::parse_take;
 use fewimu_reconstruction::clip::{estimate_contacts, ANALYSIS_RATE_HZ};
-use fewimu_reconstruction::eval::rms_error;
+use fewimu_reconstruction::eval::{eval_joints, lower_bound, posed_base, rms_error};
 use fewimu_reconstruction::recon::skeleton_of;
 use fewimu_reconstruction::synth::SynthParams;
 use fewimu_reconstruction::{
@@ -37,6 +37,8 @@ pub struct Take {
     pub name: String,
     /// Actor (HDM05 `bd`, CMU `cmu-02`), if the name says.
     pub actor: Option<String>,
+    /// Style (Bandai Namco `elderly`, …), if the name says.
+    pub style: Option<String>,
     /// The file.
     pub path: PathBuf,
     /// The motion.
@@ -108,15 +110,22 @@ pub fn load_takes(paths: &[PathBuf]) -> Result<(Vec<Take>, Vec<String>), Error> 
             continue;
         }
         let t = parse_take(&path.display().to_string());
+        let style = style_of(&t.motion);
         takes.push(Take {
             name: t.motion,
             actor: t.actor,
+            style,
             path,
             motion,
             contacts: None,
         });
     }
     Ok((takes, duplicates))
+}
+
+/// The style a take's name gives (Bandai Namco `dataset-2_walk_elderly_003` → `elderly`).
+fn style_of(name: &str) -> Option<String> {
+    fewimu_motiondb::datasets::bandai::parse_name(name).map(|n| n.style)
 }
 
 /// A knowledge base from `sources`: a `.fwkb` file, or motion files and folders.
@@ -189,6 +198,7 @@ pub(crate) fn base_from_db(
         loaded.push(Take {
             name: t.name.clone(),
             actor: t.actor.clone(),
+            style: style_of(&t.name),
             path: PathBuf::from(&s.path),
             motion: s.motion,
             contacts,
@@ -230,6 +240,10 @@ pub enum Scenario {
     Db2,
     /// DB3: every other actor (leave one actor out).
     Db3,
+    /// Leave one style out: only clips of another style than the test motion's (Bandai
+    /// Namco's `normal`, `elderly`, … — an unseen way of moving); clips without a style
+    /// stay.
+    Style,
 }
 
 impl Scenario {
@@ -238,6 +252,7 @@ impl Scenario {
             Scenario::Db1 => "DB1",
             Scenario::Db2 => "DB2",
             Scenario::Db3 => "DB3",
+            Scenario::Style => "style",
         }
     }
 
@@ -249,6 +264,10 @@ impl Scenario {
             Scenario::Db1 => true,
             Scenario::Db2 => clip_actor.is_some() && clip_actor == test.actor.as_deref(),
             Scenario::Db3 => clip_actor != test.actor.as_deref(),
+            Scenario::Style => {
+                let style = style_of(clip_name);
+                style.is_none() || style != test.style
+            }
         }
     }
 }
@@ -297,6 +316,9 @@ pub struct EvalArgs {
     pub seed: u64,
     /// Worker threads over the test motions.
     pub threads: usize,
+    /// Also compute each scenario's retrieval lower bound (the closest base pose per
+    /// frame, by brute force).
+    pub lower_bound: bool,
     /// Print JSON.
     pub json: bool,
 }
@@ -325,6 +347,8 @@ struct RunAcc {
     wall_s: f64,
     motions: Vec<Value>,
     notes: Vec<String>,
+    /// The retrieval lower bound's squared-error sum and samples (cm²), when computed.
+    bound: Option<(f64, usize)>,
 }
 
 struct TestCase {
@@ -355,6 +379,18 @@ fn run_case(
         return Ok(out);
     }
     let skeleton = skeleton_of(&case_motion(case)).map_err(rec(&test.name))?;
+    let bound = args.lower_bound.then(|| {
+        let joints = eval_joints(&skeleton);
+        let posed = posed_base(&sub, &skeleton, &joints);
+        let truth = &case
+            .inputs
+            .values()
+            .next()
+            .unwrap_or_else(|| unreachable!())
+            .truth;
+        let e = lower_bound(&skeleton, &posed, truth);
+        (e.sum_sq_cm2, e.samples)
+    });
     for setup in setups {
         let t0 = Instant::now();
         let index = Arc::new(FeatureIndex::build(&sub, setup).map_err(rec(&test.name))?);
@@ -430,6 +466,7 @@ fn run_case(
                         base_frames: sub.frames(),
                         fallbacks: r.fallbacks(),
                         wall_s,
+                        bound,
                         ..RunAcc::default()
                     };
                     if let (Some(ContactSource::Estimated), Some((_, Some(why)))) =
@@ -500,7 +537,8 @@ pub fn eval(args: &EvalArgs, out: &mut dyn Write) -> Result<(), Error> {
     let noise = args.noise.then(|| NoiseModel::xsens(args.seed));
     let mut cases = Vec::new();
     for (i, t) in tests.iter().enumerate() {
-        kb.check_skeleton(&t.name, &t.motion.skeleton)
+        skeleton_of(&t.motion)
+            .and_then(|s| kb.check_skeleton(&t.name, &s))
             .map_err(rec(t.path.display().to_string()))?;
         let mut inputs = BTreeMap::new();
         for s in &setups {
@@ -611,6 +649,11 @@ fn merge_runs(
             e.wall_s += acc.wall_s;
             e.motions.extend(acc.motions);
             e.notes.extend(acc.notes);
+            if let Some((s, n)) = acc.bound {
+                let (es, en) = e.bound.get_or_insert((0.0, 0));
+                *es += s;
+                *en += n;
+            }
         }
     }
     Ok(runs)
@@ -632,6 +675,7 @@ fn run_row(k: &RunKey, a: &RunAcc) -> Value {
         "k": a.k,
         "base_frames": a.base_frames,
         "rms_cm": round((a.sum_sq / a.samples.max(1) as f64).sqrt(), 3),
+        "lower_bound_cm": a.bound.map(|(s, n)| round((s / n.max(1) as f64).sqrt(), 3)),
         "motions_mean_rms_cm": round(motions.iter().filter_map(|m| m["rms_cm"].as_f64()).sum::<f64>() / motions.len().max(1) as f64, 3),
         "frames": a.frames,
         "fps": round(1e3 / total.max(1e-9), 1),

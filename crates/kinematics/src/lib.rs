@@ -12,6 +12,7 @@
 
 use nalgebra::{UnitQuaternion, Vector3};
 
+pub mod body;
 pub mod demo;
 mod edit;
 mod foot_contacts;
@@ -69,6 +70,16 @@ pub enum Error {
         joint: String,
         /// Its left/right partner.
         partner: String,
+    },
+    /// Re-rooting at the pelvis would drop a joint that does not hang from it.
+    #[error(
+        "cannot re-root at the pelvis '{pelvis}': joint '{joint}' hangs above it, not from it"
+    )]
+    Reroot {
+        /// The pelvis.
+        pelvis: String,
+        /// A joint outside the pelvis's subtree.
+        joint: String,
     },
     /// A frame rate that is not a finite positive number.
     #[error("frame rate must be a finite rate > 0 Hz, got {0}")]

@@ -2,8 +2,13 @@
 //! and the simulated sensor input of a test motion.
 //!
 //! Conventions (y up, as ASF and BVH):
-//! - **Heading** ψ of a frame: the yaw of the root's lateral (x) axis,
-//!   `ψ = atan2(−l_z, l_x)` with `l = R_root · x̂`. The lateral axis stays horizontal
+//! - **Root**: the pelvis (`fewimu_kinematics::body::pelvis_rooted`): a motion whose
+//!   pelvis hangs under a floor-level reference joint (Bandai Namco's `joint_Root` above
+//!   `Hips`) is re-rooted first, so root motion, heading and posture are the body's.
+//! - **Heading** ψ of a frame: the yaw of the body's lateral axis,
+//!   `ψ = atan2(−l_z, l_x)` with `l = R_root · â` and `â` the right-to-left hip direction
+//!   in the root's frame (`body::lateral_axis`: x̂ on ASF and CMU BVH, −ŷ on Bandai
+//!   Namco, whose bones run along x). The lateral axis stays horizontal
 //!   when the body bends forward or lies on its back, where the forward axis would not.
 //! - **Heading-free pose**: the root rotation with the heading taken off,
 //!   `R_yaw(ψ)⁻¹ · R_root`, and every other joint's local rotation as it is.
@@ -18,9 +23,10 @@
 //! - **Contacts**: per foot, `fewimu_kinematics::foot_contacts` (foot point low and
 //!   still), unless the caller gives labels (annotations).
 
-use crate::sites::{placements, Setup, Site};
+use crate::sites::{placements, trunk_axes, Setup, Site};
 use crate::{kin, Error, Result};
 use fewimu_contacts::FootState;
+use fewimu_kinematics::body::{lateral_axis, pelvis_rooted, side_and_part, Side};
 use fewimu_kinematics::{foot_contacts, resample, simulate, ContactParams, Foot, Gravity, Motion};
 use nalgebra::{UnitQuaternion, Vector3};
 use rand::{Rng, SeedableRng};
@@ -51,9 +57,10 @@ pub struct ClipFrames {
     pub contacts: Vec<[bool; 2]>,
 }
 
-/// Heading of a root rotation (see the module docs).
-pub fn heading_of(root: &UnitQuaternion<f64>) -> f64 {
-    let l = root * Vector3::x();
+/// Heading of a root rotation: the yaw of the body's lateral axis `lateral` (in the
+/// root's frame, `fewimu_kinematics::body::lateral_axis`; x for ASF and CMU BVH) — see the module docs.
+pub fn heading_of(root: &UnitQuaternion<f64>, lateral: &Vector3<f64>) -> f64 {
+    let l = root * lateral;
     (-l.z).atan2(l.x)
 }
 
@@ -73,20 +80,21 @@ pub fn wrap(a: f64) -> f64 {
     }
 }
 
-/// The feet of a skeleton for contact labels: joints whose name holds `foot` or `toe`
-/// (any case), left when it starts with `l` or holds `left`, right likewise.
+/// The feet of a skeleton for contact labels: per side, the joints whose part
+/// (`fewimu_kinematics::body::side_and_part`) is a foot, ankle or toe — `lfoot`/`ltoes`,
+/// `LeftFoot`/`LeftToeBase`, `Foot_L`/`Toes_L`, `foot.L`…
 pub fn feet(motion: &Motion) -> [Foot; 2] {
     let mut left = Vec::new();
     let mut right = Vec::new();
     for (j, joint) in motion.skeleton.joints().iter().enumerate() {
-        let n = joint.name.to_ascii_lowercase();
-        if !(n.contains("foot") || n.contains("toe")) {
+        let (side, part) = side_and_part(&joint.name);
+        if !(part.contains("foot") || part.contains("toe") || part == "ankle") {
             continue;
         }
-        if n.contains("left") || (n.starts_with('l') && !n.contains("right")) {
-            left.push(j);
-        } else if n.contains("right") || n.starts_with('r') {
-            right.push(j);
+        match side {
+            Some(Side::Left) => left.push(j),
+            Some(Side::Right) => right.push(j),
+            None => {}
         }
     }
     [
@@ -123,10 +131,12 @@ impl ClipFrames {
                 motion.frames()
             )));
         }
-        let m = if (motion.rate_hz - rate_hz).abs() < 1e-9 {
-            motion.clone()
+        let rooted = pelvis_rooted(motion).map_err(kin(name.to_owned()))?;
+        let m = if (rooted.rate_hz - rate_hz).abs() < 1e-9 {
+            rooted
         } else {
-            resample(motion, rate_hz).map_err(kin(format!("{name}: resampling to {rate_hz} Hz")))?
+            resample(&rooted, rate_hz)
+                .map_err(kin(format!("{name}: resampling to {rate_hz} Hz")))?
         };
         let frames = m.frames();
         if frames < 4 {
@@ -147,8 +157,9 @@ impl ClipFrames {
             }
         }
         let root_joint = 0;
+        let lateral = lateral_axis(&m);
         let heading: Vec<f64> = (0..frames)
-            .map(|f| heading_of(&m.rotation(f, root_joint)))
+            .map(|f| heading_of(&m.rotation(f, root_joint), &lateral))
             .collect();
         let mut rotations = m.rotations.clone();
         for f in 0..frames {
@@ -298,7 +309,9 @@ impl InputFrames {
                     .chunks_exact(d)
                     .flat_map(|r| r[k * 3..k * 3 + 3].iter().copied())
                     .collect();
-                upright_contacts(&c, &acc, [0.0, 1.0, 0.0], tilt, TILT_HALF_WINDOW)
+                let (up, _) = trunk_axes(&self.truth.motion.skeleton);
+                let up = [up.x as f32, up.y as f32, up.z as f32];
+                upright_contacts(&c, &acc, up, tilt, TILT_HALF_WINDOW)
             }
             _ => c,
         }
@@ -384,8 +397,8 @@ pub fn simulate_input(
 }
 
 /// Contacts estimated from the motion's lower-trunk sensor by the contacts crate's gait
-/// detector (run at the motion's own rate, the forward axis +z of the ASF/BVH trunk
-/// frame), picked at the analysis frames by nearest time. A motion the detector refuses
+/// detector (run at the motion's own rate, the trunk sensor's forward axis from
+/// [`crate::sites::trunk_axes`]), picked at the analysis frames by nearest time. A motion the detector refuses
 /// (shorter than 3 s, say) gets every frame unreliable; the reason comes back too.
 pub fn estimate_contacts(
     name: &str,
@@ -405,8 +418,9 @@ pub fn estimate_contacts(
         Ok(i) => i,
         Err(e) => return Ok((unreliable, Some(e.to_string()))),
     };
+    let (_, forward) = trunk_axes(&motion.skeleton);
     let params = fewimu_contacts::gait::GaitParams {
-        forward_axis: [0.0, 0.0, 1.0],
+        forward_axis: [forward.x as f32, forward.y as f32, forward.z as f32],
         ..Default::default()
     };
     let c = match fewimu_contacts::gait::detect(&imu, &params) {
@@ -440,7 +454,8 @@ pub fn estimate_contacts(
 /// from upright (lying down, bending to the floor): foot contacts say little about a
 /// body that does not stand on its feet. The tilt comes from the trunk sensor's own
 /// readings (`frames × 3`, m/s², sensor frame; `up` the sensor axis that points up when
-/// the subject stands — `+y` for the ASF/BVH trunk frame), averaged over ± `half_window`
+/// the subject stands — [`crate::sites::trunk_axes`]: `+y` for the ASF/BVH trunk frame),
+/// averaged over ± `half_window`
 /// frames so that the motion's own accelerations average out.
 pub fn upright_contacts(
     contacts: &[[FootState; 2]],

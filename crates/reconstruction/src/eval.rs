@@ -10,6 +10,7 @@
 
 use crate::clip::{yaw, ClipFrames};
 use crate::recon::Output;
+use crate::KnowledgeBase;
 use fewimu_kinematics::{quaternion_xyzw, Skeleton};
 use nalgebra::{UnitQuaternion, Vector3};
 
@@ -111,6 +112,79 @@ pub fn rms_error(skeleton: &Skeleton, truth: &ClipFrames, outputs: &[Output]) ->
         for &j in &joints {
             s += (re[j] - gt[j]).norm_squared() * 1e4;
         }
+        sum += s;
+        samples += joints.len();
+        per_frame_cm.push((s / joints.len().max(1) as f64).sqrt() as f32);
+    }
+    ErrorReport {
+        per_frame_cm,
+        sum_sq_cm2: sum,
+        samples,
+    }
+}
+
+/// Root-aligned positions of every base frame posed on `skeleton` (the base's joint
+/// layout), over `joints`: `frames × joints.len() × 3` metres, `f32`.
+pub fn posed_base(kb: &KnowledgeBase, skeleton: &Skeleton, joints: &[usize]) -> Vec<f32> {
+    let n = skeleton.len();
+    let mut out = Vec::with_capacity(kb.frames() * joints.len() * 3);
+    let mut rot = Vec::with_capacity(n * 4);
+    for i in 0..kb.frames() {
+        rot.clear();
+        for j in 0..n {
+            let c = kb.rotation(i, j);
+            let c = c.quaternion();
+            rot.extend([c.i as f32, c.j as f32, c.k as f32, c.w as f32]);
+        }
+        let p = aligned_positions(skeleton, kb.rotation(i, 0), &rot);
+        for &j in joints {
+            out.extend([p[j].x as f32, p[j].y as f32, p[j].z as f32]);
+        }
+    }
+    out
+}
+
+/// The retrieval lower bound of `truth` on `kb`: per frame, the error of the base frame
+/// whose root-aligned pose is closest to the truth (no method can pick better from this
+/// base), measured as [`rms_error`] measures a reconstruction. Exact, by brute force
+/// with early exit; `posed` is [`posed_base`] of `kb` on `skeleton` (to reuse it over
+/// test motions).
+pub fn lower_bound(skeleton: &Skeleton, posed: &[f32], truth: &ClipFrames) -> ErrorReport {
+    let joints = eval_joints(skeleton);
+    let n = skeleton.len();
+    let width = joints.len() * 3;
+    let mut per_frame_cm = Vec::with_capacity(truth.frames());
+    let (mut sum, mut samples) = (0.0, 0);
+    let mut gt = vec![0f32; width];
+    for f in 0..truth.frames() {
+        let t_rot = &truth.rotations[f * n * 4..(f + 1) * n * 4];
+        let p = aligned_positions(skeleton, quaternion_xyzw(&t_rot[..4]), t_rot);
+        for (k, &j) in joints.iter().enumerate() {
+            gt[k * 3..k * 3 + 3].copy_from_slice(&[p[j].x as f32, p[j].y as f32, p[j].z as f32]);
+        }
+        let mut best = f32::INFINITY;
+        for row in posed.chunks_exact(width.max(1)) {
+            let mut s = 0.0f32;
+            for (a, b) in row.chunks_exact(12).zip(gt.chunks_exact(12)) {
+                s += a.iter().zip(b).map(|(x, y)| (x - y) * (x - y)).sum::<f32>();
+                if s >= best {
+                    break;
+                }
+            }
+            if s < best {
+                let tail = width - width % 12;
+                s += row[tail..]
+                    .iter()
+                    .zip(&gt[tail..])
+                    .map(|(x, y)| (x - y) * (x - y))
+                    .sum::<f32>();
+                best = best.min(s);
+            }
+        }
+        if !best.is_finite() {
+            continue;
+        }
+        let s = f64::from(best) * 1e4;
         sum += s;
         samples += joints.len();
         per_frame_cm.push((s / joints.len().max(1) as f64).sqrt() as f32);

@@ -115,7 +115,7 @@ impl KnowledgeBase {
         let first = sources
             .first()
             .ok_or_else(|| Error::Base("no motions to build from".into()))?;
-        let mut joints = crate::recon::first_frame_joints(first.motion);
+        let mut joints = crate::recon::skeleton_of(first.motion)?.joints().to_vec();
         for joint in &mut joints {
             joint.channels.clear();
         }
@@ -123,13 +123,13 @@ impl KnowledgeBase {
         let total = sources.len() * if params.mirror { 2 } else { 1 };
         let mut done = 0;
         for src in sources {
-            kb.check_layout(&src.name, &src.motion.skeleton)?;
             let frames = ClipFrames::compute(
                 &src.name,
                 src.motion,
                 params.rate_hz,
                 src.contacts.as_deref(),
             )?;
+            kb.check_layout(&src.name, &frames.motion.skeleton)?;
             kb.push(&src.name, src.actor.clone(), false, &frames);
             done += 1;
             progress(done, total);

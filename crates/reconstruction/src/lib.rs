@@ -55,14 +55,19 @@ pub enum Error {
         source: fewimu_kinematics::Error,
     },
     /// A skeleton lacks a joint a sensor site or the knowledge base needs.
-    #[error("{what}: no joint for the {site} sensor (looked for {looked_for})")]
+    #[error(
+        "{what}: no joint for the {site} sensor (looked for {looked_for}); the skeleton's \
+         joints: {joints} — name the site's joint in a site map (--sites)"
+    )]
     MissingJoint {
         /// The skeleton's owner (clip or test motion).
         what: String,
         /// The site.
         site: &'static str,
-        /// The joint names tried.
+        /// What was looked for.
         looked_for: String,
+        /// The skeleton's joint names.
+        joints: String,
     },
     /// A clip's joints differ from the knowledge base's.
     #[error("{clip}: joint layout differs from the knowledge base's ({detail})")]

@@ -133,10 +133,13 @@ pub struct Reconstructor {
     fallbacks: usize,
 }
 
-/// The skeleton a motion's first frame shows (its translations as the offsets), the
-/// output skeleton of an evaluation.
+/// The skeleton a motion's first frame shows (its translations as the offsets), rooted
+/// at the pelvis as every clip is (`fewimu_kinematics::body::pelvis_rooted`): the output
+/// skeleton of an evaluation.
 pub fn skeleton_of(motion: &Motion) -> Result<Skeleton> {
-    Skeleton::new(first_frame_joints(motion)).map_err(crate::kin("output skeleton"))
+    let m =
+        fewimu_kinematics::body::pelvis_rooted(motion).map_err(crate::kin("output skeleton"))?;
+    Skeleton::new(first_frame_joints(&m)).map_err(crate::kin("output skeleton"))
 }
 
 /// The joints of `motion`'s skeleton with the first frame's translations as the offsets

@@ -9,13 +9,17 @@
 //! written as site numbers (`"1 5"`, `"3,4"`).
 //!
 //! On a skeleton a site is a joint's frame and an offset in it (the virtual sensor of
-//! `fewimu_kinematics::simulate`):
-//! - ankle: on the shank (`ltibia` / `LeftLeg`), 90 % of the way from knee to ankle;
-//! - wrist: on the forearm (`lradius` / `LeftForeArm`), at the wrist end;
-//! - lower trunk: the `lowerback` (`LowerBack`, `Spine`, `Hips`) frame's origin, on the
-//!   sacrum.
+//! `fewimu_kinematics::simulate`), found on any of the common naming conventions
+//! (`fewimu_kinematics::body`: CMU/HDM05 ASF, CMU BVH, Bandai Namco, Mixamo, `.L`/`_r`…)
+//! or given by a [`SiteMap`]:
+//! - ankle: on the shank (`ltibia` / `LeftLeg` / `LowerLeg_L`), 90 % of the way from knee
+//!   to ankle;
+//! - wrist: on the forearm (`lradius` / `LeftForeArm` / `LowerArm_L`), at the wrist end;
+//! - lower trunk: the `lowerback` (`LowerBack`, else `Spine`, else the pelvis) frame's
+//!   origin, on the sacrum.
 
 use crate::{Error, Result};
+use fewimu_kinematics::body::{pelvis, rest_positions_m, side_and_part, Role};
 use fewimu_kinematics::{Skeleton, VirtualSensor};
 use nalgebra::Vector3;
 
@@ -81,46 +85,54 @@ impl Site {
         }
     }
 
-    /// Candidate `(joint the sensor is fixed to, child joint towards which it is offset,
-    /// share of the way to that child)` per naming convention: ASF (CMU, HDM05) first,
-    /// then BVH (cgspeed CMU, Mixamo-like).
-    fn joints(self) -> &'static [(&'static str, Option<&'static str>, f64)] {
-        match self {
-            Site::LeftAnkle => &[
-                ("ltibia", Some("lfoot"), 0.9),
-                ("LeftLeg", Some("LeftFoot"), 0.9),
-            ],
-            Site::RightAnkle => &[
-                ("rtibia", Some("rfoot"), 0.9),
-                ("RightLeg", Some("RightFoot"), 0.9),
-            ],
-            Site::LeftWrist => &[
-                ("lradius", Some("lwrist"), 1.0),
-                ("LeftForeArm", Some("LeftHand"), 1.0),
-            ],
-            Site::RightWrist => &[
-                ("rradius", Some("rwrist"), 1.0),
-                ("RightForeArm", Some("RightHand"), 1.0),
-            ],
-            Site::LowerTrunk => &[
-                ("lowerback", None, 0.0),
-                ("LowerBack", None, 0.0),
-                ("Spine", None, 0.0),
-                ("Hips", None, 0.0),
-            ],
-        }
+    /// Where the site is on `skeleton`, found by the body's roles
+    /// (`fewimu_kinematics::body`: any of the common naming conventions); `what` names
+    /// the skeleton in the error, which lists the skeleton's joints.
+    /// - ankle: on the shank (the knee's joint), 90 % of the way to the foot;
+    /// - wrist: on the forearm (the elbow's joint), at the hand's (wrist's) origin;
+    /// - lower trunk: the frame of the joint whose part is `lowerback` (ASF `lowerback`,
+    ///   BVH `LowerBack`), else `spine`, else the pelvis, at its origin.
+    pub fn placement(self, skeleton: &Skeleton, what: &str) -> Result<SitePlacement> {
+        self.placement_with(skeleton, what, None)
     }
 
-    /// Where the site is on `skeleton`; `what` names the skeleton in the error.
-    pub fn placement(self, skeleton: &Skeleton, what: &str) -> Result<SitePlacement> {
-        for &(joint, child, share) in self.joints() {
-            let Some(j) = skeleton.index_of(joint) else {
-                continue;
-            };
-            let offset = match child.and_then(|c| skeleton.index_of(c)) {
-                Some(c) => skeleton.joints()[c].offset_in_parent_m * share,
-                None if child.is_some() => continue,
+    /// As [`Site::placement`], with `map`'s entry for this site (if any) taking
+    /// precedence over the rules.
+    pub fn placement_with(
+        self,
+        skeleton: &Skeleton,
+        what: &str,
+        map: Option<&SiteMap>,
+    ) -> Result<SitePlacement> {
+        let missing = |looked_for: String| Error::MissingJoint {
+            what: what.to_owned(),
+            site: self.name(),
+            looked_for,
+            joints: skeleton
+                .joints()
+                .iter()
+                .map(|j| j.name.as_str())
+                .collect::<Vec<_>>()
+                .join(" "),
+        };
+        if let Some(entry) = map.and_then(|m| m.get(self)) {
+            let j = skeleton
+                .index_of(&entry.joint)
+                .ok_or_else(|| missing(format!("'{}' (the site map)", entry.joint)))?;
+            let offset = match &entry.towards {
                 None => Vector3::zeros(),
+                Some(c) => {
+                    let c = skeleton
+                        .index_of(c)
+                        .filter(|&c| skeleton.joints()[c].parent == Some(j))
+                        .ok_or_else(|| {
+                            missing(format!(
+                                "'{c}', a child of '{}' (the site map)",
+                                entry.joint
+                            ))
+                        })?;
+                    skeleton.joints()[c].offset_in_parent_m * entry.share
+                }
             };
             return Ok(SitePlacement {
                 site: self,
@@ -128,20 +140,168 @@ impl Site {
                 offset_in_joint_m: offset,
             });
         }
-        Err(Error::MissingJoint {
-            what: what.to_owned(),
-            site: self.name(),
-            looked_for: self
-                .joints()
-                .iter()
-                .map(|(j, c, _)| match c {
-                    Some(c) => format!("{j} with child {c}"),
-                    None => (*j).to_owned(),
+        let limb = |joint: Role, child: Role, share: f64| -> Result<SitePlacement> {
+            let j = joint.find(skeleton);
+            let c = child
+                .find(skeleton)
+                .filter(|&c| j.is_some() && skeleton.joints()[c].parent == j);
+            match (j, c) {
+                (Some(j), Some(c)) => Ok(SitePlacement {
+                    site: self,
+                    joint: j,
+                    offset_in_joint_m: skeleton.joints()[c].offset_in_parent_m * share,
+                }),
+                _ => Err(missing(format!(
+                    "the {} joint (ltibia, LeftLeg, LowerLeg_L, …) with the {} joint as its \
+                     child",
+                    joint.name(),
+                    child.name()
+                ))),
+            }
+        };
+        use fewimu_kinematics::body::Side::{Left, Right};
+        match self {
+            Site::LeftAnkle => limb(Role::Knee(Left), Role::Ankle(Left), 0.9),
+            Site::RightAnkle => limb(Role::Knee(Right), Role::Ankle(Right), 0.9),
+            Site::LeftWrist => limb(Role::Elbow(Left), Role::Wrist(Left), 1.0),
+            Site::RightWrist => limb(Role::Elbow(Right), Role::Wrist(Right), 1.0),
+            Site::LowerTrunk => {
+                let by_part = |part: &str| {
+                    skeleton
+                        .joints()
+                        .iter()
+                        .position(|j| side_and_part(&j.name) == (None, part.to_owned()))
+                };
+                let j = by_part("lowerback")
+                    .or_else(|| by_part("spine"))
+                    .unwrap_or_else(|| pelvis(skeleton));
+                Ok(SitePlacement {
+                    site: self,
+                    joint: j,
+                    offset_in_joint_m: Vector3::zeros(),
                 })
-                .collect::<Vec<_>>()
-                .join(" or "),
-        })
+            }
+        }
     }
+}
+
+/// One site's joint in a [`SiteMap`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct SiteMapEntry {
+    /// The joint the sensor is fixed to.
+    pub joint: String,
+    /// A child of `joint` towards which the sensor sits (`None`: at `joint`'s origin).
+    pub towards: Option<String>,
+    /// Share of the way to `towards` (0.9 for the ankle, 1 for the wrist).
+    pub share: f64,
+}
+
+/// Sites on a skeleton the rules do not know, from JSON: an object keyed by site number
+/// or name (`"1"`, `"left ankle"`, `"left_ankle"`), each a joint name or
+/// `{"joint": …, "towards": …, "share": …}`, e.g.
+/// `{"left ankle": {"joint": "shin_L", "towards": "foot_L", "share": 0.9}, "5": "pelvis"}`.
+/// Sites it leaves out are found by the rules.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct SiteMap {
+    entries: [Option<SiteMapEntry>; 5],
+}
+
+impl SiteMap {
+    /// This site's entry.
+    pub fn get(&self, site: Site) -> Option<&SiteMapEntry> {
+        self.entries[site.index()].as_ref()
+    }
+
+    /// Parses the JSON form (see the type's docs).
+    pub fn from_json(text: &str) -> Result<SiteMap> {
+        let bad = |why: String| Error::BadSetup(format!("site map: {why}"));
+        let v: serde_json::Value =
+            serde_json::from_str(text).map_err(|e| bad(format!("not JSON: {e}")))?;
+        let obj = v
+            .as_object()
+            .ok_or_else(|| bad("expected an object keyed by site".into()))?;
+        let mut map = SiteMap::default();
+        for (key, val) in obj {
+            let k = key.to_ascii_lowercase().replace(['_', '-'], " ");
+            let site = k
+                .parse::<usize>()
+                .ok()
+                .and_then(Site::from_number)
+                .or_else(|| Site::ALL.into_iter().find(|s| s.name() == k))
+                .ok_or_else(|| {
+                    bad(format!(
+                        "'{key}' is not a site (1–5, left ankle, right ankle, left wrist, \
+                         right wrist, lower trunk)"
+                    ))
+                })?;
+            let entry = match val {
+                serde_json::Value::String(j) => SiteMapEntry {
+                    joint: j.clone(),
+                    towards: None,
+                    share: 0.0,
+                },
+                serde_json::Value::Object(o) => {
+                    let joint = o
+                        .get("joint")
+                        .and_then(|j| j.as_str())
+                        .ok_or_else(|| bad(format!("'{key}': no \"joint\" name")))?
+                        .to_owned();
+                    let towards = match o.get("towards") {
+                        None | Some(serde_json::Value::Null) => None,
+                        Some(t) => Some(
+                            t.as_str()
+                                .ok_or_else(|| bad(format!("'{key}': \"towards\" is not a name")))?
+                                .to_owned(),
+                        ),
+                    };
+                    let share = match o.get("share") {
+                        None => 1.0,
+                        Some(x) => x
+                            .as_f64()
+                            .filter(|x| (0.0..=1.0).contains(x))
+                            .ok_or_else(|| bad(format!("'{key}': \"share\" must be 0 to 1")))?,
+                    };
+                    SiteMapEntry {
+                        joint,
+                        towards,
+                        share,
+                    }
+                }
+                _ => return Err(bad(format!("'{key}': expected a joint name or an object"))),
+            };
+            map.entries[site.index()] = Some(entry);
+        }
+        Ok(map)
+    }
+}
+
+/// The lower-trunk sensor's up and forward axes in its own frame, from the skeleton's
+/// rest pose: up from the trunk joint towards the neck (or head), forward = left × up
+/// with left from the right hip to the left. `+y` and `+z` on ASF and CMU BVH; `+x` and
+/// `+z` on Bandai Namco, whose bones run along x. The tilt check of the contacts and the
+/// contact detector's forward axis take these, so no axis convention is assumed.
+pub fn trunk_axes(skeleton: &Skeleton) -> (Vector3<f64>, Vector3<f64>) {
+    let j = Site::LowerTrunk
+        .placement(skeleton, "")
+        .map_or(0, |p| p.joint);
+    let rest = rest_positions_m(skeleton);
+    let unit = |d: Vector3<f64>| (d.norm() > 1e-3).then(|| d.normalize());
+    let up = Role::Neck
+        .find(skeleton)
+        .or_else(|| Role::Head.find(skeleton))
+        .and_then(|t| unit(rest[t] - rest[j]))
+        .unwrap_or_else(Vector3::y);
+    use fewimu_kinematics::body::Side::{Left, Right};
+    let left = match (
+        Role::Hip(Left).find(skeleton),
+        Role::Hip(Right).find(skeleton),
+    ) {
+        (Some(l), Some(r)) => unit(rest[l] - rest[r]),
+        _ => None,
+    }
+    .and_then(|l| unit(l - up * l.dot(&up)))
+    .unwrap_or_else(Vector3::x);
+    (up, left.cross(&up).normalize())
 }
 
 /// A site on a particular skeleton.
@@ -166,7 +326,16 @@ impl SitePlacement {
 
 /// Every site on `skeleton`, in site order.
 pub fn placements(skeleton: &Skeleton, what: &str) -> Result<[SitePlacement; 5]> {
-    let p = Site::ALL.map(|s| s.placement(skeleton, what));
+    placements_with(skeleton, what, None)
+}
+
+/// Every site on `skeleton`, `map`'s entries first.
+pub fn placements_with(
+    skeleton: &Skeleton,
+    what: &str,
+    map: Option<&SiteMap>,
+) -> Result<[SitePlacement; 5]> {
+    let p = Site::ALL.map(|s| s.placement_with(skeleton, what, map));
     let [a, b, c, d, e] = p;
     Ok([a?, b?, c?, d?, e?])
 }

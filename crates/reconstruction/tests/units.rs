@@ -1385,3 +1385,266 @@ fn rms_error_of_a_real_motion_against_its_own_poses_is_zero() {
         .collect();
     assert!(rms_error(&skeleton, &c, &shifted).rms_cm() > 1.0);
 }
+
+// ---------------------------------------------------------------------------------------
+// Any skeleton: a floor-level root, a pelvis turned in its own frame, other names
+// ---------------------------------------------------------------------------------------
+
+/// `m` as Bandai Namco's takes are laid out: a static `joint_Root` at the floor above
+/// the pelvis, and the pelvis's own frame turned 90° about z (its bones then run along
+/// another axis) — the same world motion, joint for joint.
+fn floor_rooted_turned(m: &Motion) -> Motion {
+    let c = UnitQuaternion::from_axis_angle(&Vector3::z_axis(), std::f64::consts::FRAC_PI_2);
+    let s = &m.skeleton;
+    let mut joints = vec![Joint::new("joint_Root", None, Vector3::zeros())];
+    for j in s.joints() {
+        let mut j = j.clone();
+        j.parent = Some(j.parent.map_or(0, |p| p + 1));
+        if j.parent == Some(1) {
+            j.offset_in_parent_m = c.inverse() * j.offset_in_parent_m;
+        }
+        joints.push(j);
+    }
+    let skeleton = Skeleton::new(joints).unwrap();
+    let (mut t, mut r) = (Vec::new(), Vec::new());
+    let push = |t: &mut Vec<f32>, r: &mut Vec<f32>, v: Vector3<f64>, q: UnitQuaternion<f64>| {
+        t.extend([v.x as f32, v.y as f32, v.z as f32]);
+        let q = q.quaternion();
+        r.extend([q.i as f32, q.j as f32, q.k as f32, q.w as f32]);
+    };
+    for f in 0..m.frames() {
+        push(&mut t, &mut r, Vector3::zeros(), UnitQuaternion::identity());
+        for (j, joint) in s.joints().iter().enumerate() {
+            let (v, q) = (m.translation(f, j), m.rotation(f, j));
+            match joint.parent {
+                None => push(&mut t, &mut r, v, q * c),
+                Some(0) => push(&mut t, &mut r, c.inverse() * v, c.inverse() * q),
+                Some(_) => push(&mut t, &mut r, v, q),
+            }
+        }
+    }
+    Motion::new(skeleton, m.rate_hz, t, r).unwrap()
+}
+
+#[test]
+fn a_floor_rooted_turned_pelvis_gives_the_same_clip_as_the_plain_skeleton() {
+    use fewimu_reconstruction::eval::aligned_positions;
+    for clip in clips() {
+        let m = &clip.motion;
+        let turned = floor_rooted_turned(m);
+        // The same world motion (the layouts differ by the floor joint).
+        let (a, b) = (m.joint_positions(), turned.joint_positions());
+        let n = m.skeleton.len();
+        assert!((0..m.frames() * n)
+            .all(|i| (0..3).all(|k| (a[i * 3 + k] - b[(i + i / n + 1) * 3 + k]).abs() < 1e-5)));
+        let x = ClipFrames::compute("plain", m, 25.0, Some(&clip.contacts)).unwrap();
+        let y = ClipFrames::compute("turned", &turned, 25.0, Some(&clip.contacts)).unwrap();
+        assert_eq!(y.motion.skeleton.len(), n, "re-rooted at the pelvis");
+        assert_eq!(
+            y.motion.skeleton.joints()[0].name,
+            m.skeleton.joints()[0].name
+        );
+        let close = |p: &[f32], q: &[f32], tol: f32, what: &str| {
+            assert_eq!(p.len(), q.len(), "{what}");
+            let worst = p
+                .iter()
+                .zip(q)
+                .map(|(a, b)| (a - b).abs())
+                .fold(0.0, f32::max);
+            assert!(worst < tol, "{what}: differs by {worst}");
+        };
+        close(&x.acc_mps2, &y.acc_mps2, 1e-2, "accelerations");
+        close(&x.root, &y.root, 1e-3, "root motion");
+        close(&x.heading_rad, &y.heading_rad, 1e-4, "heading");
+        let (sx, sy) = (skeleton_of(m).unwrap(), skeleton_of(&turned).unwrap());
+        for f in 0..x.frames() {
+            let rx = &x.rotations[f * n * 4..(f + 1) * n * 4];
+            let ry = &y.rotations[f * n * 4..(f + 1) * n * 4];
+            let q = |r: &[f32]| fewimu_kinematics::quaternion_xyzw(&r[..4]);
+            let px = aligned_positions(&sx, q(rx), rx);
+            let py = aligned_positions(&sy, q(ry), ry);
+            for (j, (a, b)) in px.iter().zip(&py).enumerate() {
+                assert!((a - b).norm() < 1e-4, "frame {f} joint {j}: {a} vs {b}");
+            }
+        }
+    }
+}
+
+#[test]
+fn sites_are_found_on_every_naming_convention() {
+    use fewimu_reconstruction::sites::{placements, SiteMap};
+    // (shank, foot, forearm, hand, trunk) per convention, as a two-legged chain each.
+    let conventions: [[&str; 5]; 5] = [
+        ["ltibia", "lfoot", "lradius", "lwrist", "lowerback"],
+        [
+            "LeftLeg",
+            "LeftFoot",
+            "LeftForeArm",
+            "LeftHand",
+            "LowerBack",
+        ],
+        ["LowerLeg_L", "Foot_L", "LowerArm_L", "Hand_L", "Spine"],
+        [
+            "mixamorig:LeftLeg",
+            "mixamorig:LeftFoot",
+            "mixamorig:LeftForeArm",
+            "mixamorig:LeftHand",
+            "mixamorig:Spine",
+        ],
+        ["shin.L", "foot.L", "forearm.L", "hand.L", "spine"],
+    ];
+    for names in conventions {
+        let right: Vec<String> = names[..4]
+            .iter()
+            .map(|n| {
+                n.replace("Left", "Right")
+                    .replace("_L", "_R")
+                    .replace(".L", ".R")
+                    .replacen('l', "r", usize::from(n.starts_with('l')))
+            })
+            .collect();
+        let mut joints = vec![Joint::new("pelvis", None, Vector3::zeros())];
+        joints.push(Joint::new(names[4], Some(0), Vector3::new(0.0, 0.1, 0.0)));
+        for (side, list) in [
+            (names[..4].to_vec(), 0),
+            (right.iter().map(|s| s.as_str()).collect(), 1),
+        ]
+        .into_iter()
+        .map(|(l, s)| (s, l))
+        {
+            let _ = side;
+            let base = joints.len();
+            joints.push(Joint::new(list[0], Some(0), Vector3::new(0.0, -0.4, 0.0)));
+            joints.push(Joint::new(
+                list[1],
+                Some(base),
+                Vector3::new(0.0, -0.4, 0.0),
+            ));
+            joints.push(Joint::new(list[2], Some(1), Vector3::new(0.3, 0.2, 0.0)));
+            joints.push(Joint::new(
+                list[3],
+                Some(base + 2),
+                Vector3::new(0.25, 0.0, 0.0),
+            ));
+        }
+        let s = Skeleton::new(joints).unwrap();
+        let p = placements(&s, "test").unwrap_or_else(|e| panic!("{names:?}: {e}"));
+        let name = |j: usize| s.joints()[j].name.clone();
+        assert_eq!(name(p[0].joint), names[0]);
+        assert_eq!(name(p[1].joint), right[0]);
+        assert_eq!(name(p[2].joint), names[2]);
+        assert_eq!(name(p[3].joint), right[2]);
+        assert_eq!(name(p[4].joint), names[4]);
+        assert!((p[0].offset_in_joint_m - Vector3::new(0.0, -0.36, 0.0)).norm() < 1e-12);
+        assert!((p[3].offset_in_joint_m - Vector3::new(0.25, 0.0, 0.0)).norm() < 1e-12);
+        // A site map overrides the rules.
+        let map = SiteMap::from_json(&format!(
+            r#"{{"left_ankle": {{"joint": "{}", "towards": "{}", "share": 0.5}}, "5": "pelvis"}}"#,
+            names[0], names[1]
+        ))
+        .unwrap();
+        let p = fewimu_reconstruction::sites::placements_with(&s, "test", Some(&map)).unwrap();
+        assert!((p[0].offset_in_joint_m - Vector3::new(0.0, -0.2, 0.0)).norm() < 1e-12);
+        assert_eq!(p[4].joint, 0);
+    }
+    // Unknown names: the error lists the skeleton's joints.
+    let s = Skeleton::new(vec![
+        Joint::new("a", None, Vector3::zeros()),
+        Joint::new("b", Some(0), Vector3::x()),
+    ])
+    .unwrap();
+    let e = Site::LeftAnkle
+        .placement(&s, "odd.bvh")
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("odd.bvh") && e.contains("left ankle") && e.contains("joints: a b"),
+        "{e}"
+    );
+    for bad in [
+        r#"{"ankle": "a"}"#,
+        r#"{"1": {"towards": "b"}}"#,
+        r#"{"1": {"joint": "a", "share": 2}}"#,
+        "[]",
+    ] {
+        assert!(SiteMap::from_json(bad).is_err(), "{bad}");
+    }
+}
+
+#[test]
+fn the_trunk_axes_follow_the_skeleton_not_a_convention() {
+    use fewimu_reconstruction::sites::trunk_axes;
+    let plain = &clips()[0].motion.skeleton;
+    let (up, fwd) = trunk_axes(plain);
+    assert!((up - Vector3::y()).norm() < 0.1, "{up}");
+    assert!((fwd - Vector3::z()).norm() < 0.1, "{fwd}");
+    // Bandai Namco's layout: bones along +x, left is −y in the pelvis frame.
+    let j = |n: &str, p: Option<usize>, x: f64, y: f64| Joint::new(n, p, Vector3::new(x, y, 0.0));
+    let s = Skeleton::new(vec![
+        j("Hips", None, 0.0, 0.0),
+        j("Spine", Some(0), 0.157, 0.0),
+        j("Chest", Some(1), 0.09, 0.0),
+        j("Neck", Some(2), 0.16, 0.0),
+        j("UpperLeg_L", Some(0), -0.02, -0.065),
+        j("UpperLeg_R", Some(0), -0.02, 0.065),
+    ])
+    .unwrap();
+    let (up, fwd) = trunk_axes(&s);
+    assert!((up - Vector3::x()).norm() < 1e-9, "{up}");
+    assert!((fwd - Vector3::z()).norm() < 1e-9, "{fwd}");
+}
+
+#[test]
+fn the_lower_bound_is_the_best_base_pose_by_brute_force() {
+    use fewimu_reconstruction::eval::{aligned_positions, eval_joints, lower_bound, posed_base};
+    let base = kb();
+    let truth = ClipFrames::compute("probe", &probe().motion, 25.0, None).unwrap();
+    let sk = skeleton_of(&probe().motion).unwrap();
+    let joints = eval_joints(&sk);
+    let posed = posed_base(base, &sk, &joints);
+    let got = lower_bound(&sk, &posed, &truth);
+    // The oracle: every base frame posed again, in f64, no early exit.
+    let n = sk.len();
+    let (mut sum, mut samples) = (0.0f64, 0usize);
+    for f in 0..truth.frames() {
+        let t = &truth.rotations[f * n * 4..(f + 1) * n * 4];
+        let gt = aligned_positions(&sk, fewimu_kinematics::quaternion_xyzw(&t[..4]), t);
+        let mut best = f64::INFINITY;
+        for i in 0..base.frames() {
+            let rot: Vec<f32> = (0..n)
+                .flat_map(|j| {
+                    let q = base.rotation(i, j);
+                    let q = q.quaternion();
+                    [q.i as f32, q.j as f32, q.k as f32, q.w as f32]
+                })
+                .collect();
+            let p = aligned_positions(&sk, base.rotation(i, 0), &rot);
+            best = best.min(joints.iter().map(|&j| (p[j] - gt[j]).norm_squared()).sum());
+        }
+        sum += best * 1e4;
+        samples += joints.len();
+    }
+    let oracle = (sum / samples as f64).sqrt();
+    assert_eq!(got.samples, samples);
+    assert!(
+        (got.rms_cm() - oracle).abs() < 1e-3 * oracle.max(1.0),
+        "{} vs {oracle}",
+        got.rms_cm()
+    );
+    assert!(got.rms_cm() > 0.0);
+    // No reconstruction from this base can beat it.
+    let setup = Setup::standard();
+    let input = simulate_input("probe", &probe().motion, &setup, 25.0, None, None).unwrap();
+    let base = Arc::new(base.clone());
+    let index = Arc::new(FeatureIndex::build(&base, &setup).unwrap());
+    let outputs = reconstruct(
+        base,
+        index,
+        &sk,
+        ReconstructParams::default(),
+        &input.acc_mps2,
+        &input.contacts_annotated,
+    )
+    .unwrap();
+    assert!(rms_error(&sk, &truth, &outputs).rms_cm() >= got.rms_cm());
+}
