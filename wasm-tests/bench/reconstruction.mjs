@@ -2,6 +2,9 @@
 // and in headless Chromium by run.mjs, single thread, beside a plain-JavaScript baseline
 // measured in the same run.
 //
+// Two bases: the real Bandai Namco base (every take of the unpacked dataset-2 but the
+// test take, ≈ 2.7·10⁵ real frames, `tile: false`), and the one below.
+//
 // The base: every HDM05 motion of the shared data but the test motion (built in Node,
 // its bytes handed to the page), **tiled to about 6·10⁵ frames for timing only**
 // (`KnowledgeBase.tiled`: each copy's features jittered by 0.05 m/s² so the kd-tree sees
@@ -64,14 +67,14 @@ export function bruteKnn(features, dims, q, k, dist) {
  * @param {() => number} now milliseconds
  * @param {{frames?: number}} [options] test frames timed (default: all of the motion)
  */
-export function runReconstruction(fewimu, { base, asf, amc }, now, { frames } = {}) {
+export function runReconstruction(fewimu, { base, asf, amc, bvh }, now, { frames, tile = true } = {}) {
   const small = fewimu.KnowledgeBase.fromBytes(base);
-  const copies = Math.max(1, Math.round(TARGET_FRAMES / small.frames));
+  const copies = tile ? Math.max(1, Math.round(TARGET_FRAMES / small.frames)) : 1;
   const t0 = now();
-  const kb = small.tiled(copies, 0.05, 1);
+  const kb = tile ? small.tiled(copies, 0.05, 1) : small;
   const tileMs = now() - t0;
-  small.free();
-  const motion = fewimu.readAsfAmc(asf, amc, 120);
+  if (tile) small.free();
+  const motion = bvh ? fewimu.readBvh(bvh) : fewimu.readAsfAmc(asf, amc, 120);
   const input = fewimu.simulateInput(motion, 'E');
   const n = Math.min(frames ?? input.frames, input.frames);
   const acc = input.acc.subarray(0, n * 9);
@@ -93,7 +96,7 @@ export function runReconstruction(fewimu, { base, asf, amc }, now, { frames } = 
   for (let f = 0; f < JS_QUERIES; f++) check += bruteKnn(features, 9, acc.subarray(f * 9, f * 9 + 9), k, dist)[0];
   const jsMs = (now() - t2) / JS_QUERIES;
   const rows = [
-    { group: `kd-tree build, ${kb.frames.toLocaleString('en')} frames (base tiled ×${copies} for timing)`, baseline: '(none: the scan needs no index)', baselineMs: NaN, fewimuMs: first.kdBuildMs, ratio: NaN },
+    { group: `kd-tree build, ${kb.frames.toLocaleString('en')} frames (${tile ? `base tiled ×${copies} for timing` : 'real frames, no tiling'})`, baseline: '(none: the scan needs no index)', baselineMs: NaN, fewimuMs: first.kdBuildMs, ratio: NaN },
     { group: `NN search per frame, K = ${k} (setup E, 9 dims)`, baseline: `JS brute-force kNN, ${JS_QUERIES} frames`, baselineMs: jsMs, fewimuMs: times.nnMs / times.frames, ratio: times.nnMs / times.frames / jsMs },
     { group: `graph update per frame (OLNG/GCCMR, M = ${times.window})`, baseline: '—', baselineMs: NaN, fewimuMs: times.graphMs / times.frames, ratio: NaN },
     { group: `synthesis per frame (I = ${times.candidates})`, baseline: '—', baselineMs: NaN, fewimuMs: times.synthMs / times.frames, ratio: NaN },

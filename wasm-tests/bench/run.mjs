@@ -1,6 +1,6 @@
 // `npm run bench` (wasm part): the cases of cases.mjs in Node and in headless Chromium.
 import { performance } from 'node:perf_hooks';
-import { existsSync, readdirSync, readFileSync, writeFileSync } from 'node:fs';
+import { existsSync, mkdirSync, readdirSync, readFileSync, writeFileSync } from 'node:fs';
 import { join, resolve } from 'node:path';
 import { BVHLoader } from 'three/examples/jsm/loaders/BVHLoader.js';
 import { ROOT, openSite } from '../e2e/harness.mjs';
@@ -47,6 +47,37 @@ function reconstructionFiles() {
   return { base, asf: new Uint8Array(readFileSync(join(dir, 'asf/HDM_bd.asf'))), amc: new Uint8Array(readFileSync(join(dir, `amc/${RECON_TEST}.amc`))) };
 }
 const reconFiles = reconstructionFiles();
+
+/** The real base: every Bandai Namco dataset-2 take (unpacked by scripts/lib.sh
+ * `unpack_data` into target/data, or FEWIMU_DATA_UNPACKED) but the test take, built here
+ * and written to target/bench/ for the page to fetch. */
+const BANDAI_TEST = 'dataset-2_walk_elderly_001';
+function bandaiFiles() {
+  const dir = join(process.env.FEWIMU_DATA_UNPACKED ?? join(ROOT, 'target/data'), 'bandai_namco_bvh/dataset-2');
+  if (!existsSync(join(dir, `${BANDAI_TEST}.bvh`))) return null;
+  const t0 = performance.now();
+  const b = new fewimu.KnowledgeBaseBuilder(false);
+  for (const f of readdirSync(dir).filter((f) => f.endsWith('.bvh')).sort()) {
+    if (f === `${BANDAI_TEST}.bvh`) continue;
+    const m = fewimu.readBvh(readFileSync(join(dir, f)));
+    b.add(m, f.replace(/\.bvh$/, ''));
+    m.free();
+  }
+  const kb = b.finish();
+  const buildMs = performance.now() - t0;
+  const base = kb.toBytes();
+  kb.free();
+  b.free();
+  mkdirSync(join(ROOT, 'target/bench'), { recursive: true });
+  writeFileSync(join(ROOT, 'target/bench/bandai.fwkb'), base);
+  const bvh = new Uint8Array(readFileSync(join(dir, `${BANDAI_TEST}.bvh`)));
+  writeFileSync(join(ROOT, 'target/bench/bandai-test.bvh'), bvh);
+  return { base, bvh, buildMs };
+}
+const bandai = bandaiFiles();
+if (!bandai) console.log('(no unpacked Bandai Namco dataset-2 in target/data: the real-base reconstruction is skipped; scripts/lib.sh unpack_data)');
+const bandaiTitle = (where, s) =>
+  `full-body reconstruction on a REAL base, wasm in ${where}, one thread: Bandai Namco dataset-2, ${s.frames.toLocaleString('en')} real frames (no tiling; built in Node in ${(bandai.buildMs / 1000).toFixed(1)} s, ${(bandai.base.length / 1e6).toFixed(0)} MB), K = ${s.k}, M = 13, I = 64, setup E, GCCMR, ${s.testFrames} frames of ${BANDAI_TEST}`;
 const reconTitle = (where, s) =>
   `full-body reconstruction, wasm in ${where}, one thread: HDM05 base tiled to ${s.frames.toLocaleString('en')} frames FOR TIMING ONLY (×${s.copies}), K = ${s.k}, M = 13, I = 64, setup E, GCCMR, ${s.testFrames} frames of ${RECON_TEST}`;
 const nodeRows = runAll(fewimu, () => performance.now());
@@ -57,6 +88,10 @@ if (files) console.log(format(runBiometrics(fewimu, files.lowerBack, () => perfo
 if (reconFiles) {
   const { rows, summary } = runReconstruction(fewimu, reconFiles, () => performance.now());
   console.log(format(rows, reconTitle(`Node ${process.version}`, summary)));
+}
+if (bandai) {
+  const { rows, summary } = runReconstruction(fewimu, bandai, () => performance.now(), { tile: false });
+  console.log(format(rows, bandaiTitle(`Node ${process.version}`, summary)));
 }
 const sensorsTitle = (where) => `live sensors: decode throughput, wasm in ${where} (median of 5 runs; ratio = wasm time / baseline time over the same bytes)`;
 if (files) console.log(format(runSensorsDecode(fewimu, files.lowerBack, () => performance.now()), sensorsTitle(`Node ${process.version}`)));
@@ -79,6 +114,10 @@ window.runParse = (files) => runParse(fewimu, files, BVHLoader, () => performanc
 window.runContacts = (bytes) => runContacts(fewimu, bytes, () => performance.now());
 window.runBiometrics = (bytes) => runBiometrics(fewimu, bytes, () => performance.now());
 window.runReconstruction = (files) => runReconstruction(fewimu, files, () => performance.now());
+window.runReconstructionFetched = async (baseUrl, bvhUrl) => {
+  const get = async (u) => new Uint8Array(await (await fetch(u)).arrayBuffer());
+  return runReconstruction(fewimu, { base: await get(baseUrl), bvh: await get(bvhUrl) }, () => performance.now(), { tile: false });
+};
 window.runSensorsDecode = (bytes) => runSensorsDecode(fewimu, bytes, () => performance.now());
 document.getElementById('out').textContent = format(window.rows, 'wasm in this browser');
 </script>`,
@@ -111,6 +150,11 @@ try {
     }, b64);
     console.log(format(rows, reconTitle(`headless Chromium ${version}`, summary)));
     console.log(`  (memory: the tiled base is ~${((summary.frames * 276) / 1e6).toFixed(0)} MB in the crate's compact storage; RMS of the timed run ${summary.rmsCm.toFixed(1)} cm)`);
+  }
+  if (bandai) {
+    const { rows, summary } = await site.page.evaluate(() => window.runReconstructionFetched('../../target/bench/bandai.fwkb', '../../target/bench/bandai-test.bvh'));
+    console.log(format(rows, bandaiTitle(`headless Chromium ${version}`, summary)));
+    console.log(`  (RMS of the timed run ${summary.rmsCm.toFixed(1)} cm, DB1: the test take's style is in the base)`);
   }
 } finally {
   await site.close();

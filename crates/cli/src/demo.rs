@@ -33,7 +33,11 @@ pub fn base_query() -> String {
 /// Builds the base into the SQLite file `db` and stores it; returns a summary.
 pub fn store_base(db: &str, created: &str) -> Result<Value, Error> {
     let query = base_query();
-    let (kb, build_ms, notes) = crate::reconstruct::base_from_db(db, &query, false)?;
+    let (kb, build_ms, notes) = crate::reconstruct::base_from_db(
+        db,
+        &query,
+        &fewimu_reconstruction::BuildParams::default(),
+    )?;
     let (mut engine, _) = crate::db::open(db)?;
     let dberr = |e| Error::Db(db.to_owned(), e);
     let takes = fewimu_motiondb::skeletal_takes_of_query(engine.as_mut(), &query)

@@ -418,6 +418,11 @@ struct ReconstructEvalCmd {
     /// Add every base clip mirrored left↔right (the …M bases).
     #[arg(long)]
     mirror: bool,
+    /// Sites on a skeleton whose joint names the rules do not know: a JSON file keyed by
+    /// site (`{"left ankle": {"joint": "shin_L", "towards": "foot_L", "share": 0.9},
+    /// "5": "pelvis"}`); the base keeps it.
+    #[arg(long)]
+    sites: Option<PathBuf>,
     /// Neighbours per frame (default: 4096 · N / 6·10⁵, at least 256).
     #[arg(long)]
     k: Option<usize>,
@@ -486,6 +491,11 @@ struct ReconstructBuildCmd {
     /// Add every clip mirrored.
     #[arg(long)]
     mirror: bool,
+    /// Sites on a skeleton whose joint names the rules do not know: a JSON file keyed by
+    /// site (`{"left ankle": {"joint": "shin_L", "towards": "foot_L", "share": 0.9},
+    /// "5": "pelvis"}`); the base keeps it.
+    #[arg(long)]
+    sites: Option<PathBuf>,
     /// The summary as JSON instead of text.
     #[arg(long)]
     json: bool,
@@ -879,6 +889,7 @@ impl ReconstructEvalCmd {
             contacts: c.contacts,
             scenarios: c.scenario,
             mirror: c.mirror,
+            sites: reconstruct::site_map(c.sites.as_deref())?,
             k: c.k,
             windows: c.window,
             candidates: c.candidates,
@@ -906,12 +917,17 @@ impl ReconstructBuildCmd {
                 "reconstruct build: give --out FILE, or --db DB with --name NAME".into(),
             ));
         }
+        let params = fewimu_reconstruction::BuildParams {
+            mirror: self.mirror,
+            sites: reconstruct::site_map(self.sites.as_deref())?,
+            ..Default::default()
+        };
         reconstruct::build(
             &self.kb,
             self.db.as_deref(),
             self.name.as_deref(),
             self.out.as_deref(),
-            self.mirror,
+            &params,
             self.json,
             out,
         )

@@ -16,8 +16,9 @@ use fewimu_reconstruction::eval::{eval_joints, lower_bound, posed_base, rms_erro
 use fewimu_reconstruction::recon::skeleton_of;
 use fewimu_reconstruction::synth::SynthParams;
 use fewimu_reconstruction::{
-    default_k, simulate_input, BuildParams, ClipSource, FeatureIndex, GraphParams, InputFrames,
-    KnowledgeBase, Method, NoiseModel, ReconstructParams, Reconstructor, Setup, StageTimes,
+    default_k, simulate_input, simulate_input_with, BuildParams, ClipSource, FeatureIndex,
+    GraphParams, InputFrames, KnowledgeBase, Method, NoiseModel, ReconstructParams, Reconstructor,
+    Setup, StageTimes,
 };
 use serde_json::{json, Value};
 use std::collections::{BTreeMap, HashSet};
@@ -123,13 +124,26 @@ pub fn load_takes(paths: &[PathBuf]) -> Result<(Vec<Take>, Vec<String>), Error> 
     Ok((takes, duplicates))
 }
 
+/// The site map of `--sites FILE`, if given.
+pub fn site_map(path: Option<&Path>) -> Result<Option<fewimu_reconstruction::SiteMap>, Error> {
+    let Some(path) = path else { return Ok(None) };
+    let bytes = crate::error::read_file(path)?;
+    let text = String::from_utf8_lossy(&bytes);
+    fewimu_reconstruction::SiteMap::from_json(&text)
+        .map(Some)
+        .map_err(rec(path.display().to_string()))
+}
+
 /// The style a take's name gives (Bandai Namco `dataset-2_walk_elderly_003` → `elderly`).
 fn style_of(name: &str) -> Option<String> {
     fewimu_motiondb::datasets::bandai::parse_name(name).map(|n| n.style)
 }
 
 /// A knowledge base from `sources`: a `.fwkb` file, or motion files and folders.
-fn base_from(sources: &[String], mirror: bool) -> Result<(KnowledgeBase, f64, Vec<String>), Error> {
+fn base_from(
+    sources: &[String],
+    params: &BuildParams,
+) -> Result<(KnowledgeBase, f64, Vec<String>), Error> {
     if let [one] = sources {
         if one.ends_with(".fwkb") {
             let bytes = crate::error::read_file(Path::new(one))?;
@@ -148,11 +162,11 @@ fn base_from(sources: &[String], mirror: bool) -> Result<(KnowledgeBase, f64, Ve
     let paths: Vec<PathBuf> = sources.iter().map(PathBuf::from).collect();
     let (takes, duplicates) = load_takes(&paths)?;
     let t0 = Instant::now();
-    let kb = build_base(&takes, mirror)?;
+    let kb = build_base(&takes, params)?;
     Ok((kb, t0.elapsed().as_secs_f64() * 1e3, duplicates))
 }
 
-fn build_base(takes: &[Take], mirror: bool) -> Result<KnowledgeBase, Error> {
+fn build_base(takes: &[Take], params: &BuildParams) -> Result<KnowledgeBase, Error> {
     let sources: Vec<ClipSource<'_>> = takes
         .iter()
         .map(|t| ClipSource {
@@ -162,22 +176,14 @@ fn build_base(takes: &[Take], mirror: bool) -> Result<KnowledgeBase, Error> {
             contacts: t.contacts.clone(),
         })
         .collect();
-    KnowledgeBase::build(
-        &sources,
-        &BuildParams {
-            rate_hz: ANALYSIS_RATE_HZ,
-            mirror,
-        },
-        &mut |_, _| {},
-    )
-    .map_err(rec("knowledge base"))
+    KnowledgeBase::build(&sources, params, &mut |_, _| {}).map_err(rec("knowledge base"))
 }
 
 /// A knowledge base from the motions an SQL query selects in a database.
 pub(crate) fn base_from_db(
     db: &str,
     query: &str,
-    mirror: bool,
+    params: &BuildParams,
 ) -> Result<(KnowledgeBase, f64, Vec<String>), Error> {
     let (mut engine, _) = crate::db::open(db)?;
     let q = fewimu_motiondb::skeletal_takes_of_query(engine.as_mut(), query)
@@ -205,7 +211,7 @@ pub(crate) fn base_from_db(
         });
     }
     let t0 = Instant::now();
-    let kb = build_base(&loaded, mirror)?;
+    let kb = build_base(&loaded, params)?;
     let notes = skipped
         .iter()
         .map(|id| format!("motion {id}: no skeletal take"))
@@ -272,6 +278,16 @@ impl Scenario {
     }
 }
 
+impl EvalArgs {
+    fn build_params(&self) -> BuildParams {
+        BuildParams {
+            rate_hz: ANALYSIS_RATE_HZ,
+            mirror: self.mirror,
+            sites: self.sites.clone(),
+        }
+    }
+}
+
 /// What `reconstruct eval` runs.
 pub struct EvalArgs {
     /// Base sources.
@@ -290,6 +306,8 @@ pub struct EvalArgs {
     pub scenarios: Vec<Scenario>,
     /// Mirror the base.
     pub mirror: bool,
+    /// Sites the rules do not find (`--sites FILE`).
+    pub sites: Option<fewimu_reconstruction::SiteMap>,
     /// K (default scales with the base).
     pub k: Option<usize>,
     /// Windows M to run.
@@ -469,6 +487,14 @@ fn run_case(
                         bound,
                         ..RunAcc::default()
                     };
+                    let bad = err.per_frame_cm.iter().filter(|e| !e.is_finite()).count();
+                    if bad > 0 || err.samples == 0 {
+                        acc.notes.push(format!(
+                            "{}: {bad} of {frames} frames gave no finite pose error (the \
+                             reconstruction or the truth is not finite there)",
+                            test.name
+                        ));
+                    }
                     if let (Some(ContactSource::Estimated), Some((_, Some(why)))) =
                         (csrc, &case.estimated)
                     {
@@ -525,9 +551,9 @@ pub fn eval(args: &EvalArgs, out: &mut dyn Write) -> Result<(), Error> {
     let (kb, build_ms, notes) = match &args.db {
         Some(db) => {
             let query = args.kb.join(" ");
-            base_from_db(db, &query, args.mirror)?
+            base_from_db(db, &query, &args.build_params())?
         }
-        None => base_from(&args.kb, args.mirror)?,
+        None => base_from(&args.kb, &args.build_params())?,
     };
     let (tests, dup_tests) = load_takes(&args.test)?;
     if tests.is_empty() {
@@ -542,13 +568,14 @@ pub fn eval(args: &EvalArgs, out: &mut dyn Write) -> Result<(), Error> {
             .map_err(rec(t.path.display().to_string()))?;
         let mut inputs = BTreeMap::new();
         for s in &setups {
-            let input = simulate_input(&t.name, &t.motion, s, kb.rate_hz(), None, noise)
-                .map_err(rec(t.path.display().to_string()))?;
+            let input =
+                simulate_input_with(&t.name, &t.motion, s, kb.rate_hz(), None, noise, kb.sites())
+                    .map_err(rec(t.path.display().to_string()))?;
             inputs.insert(s.key(), input);
         }
         let frames = inputs.values().next().map_or(0, InputFrames::frames);
         let estimated = if args.contacts.contains(&ContactSource::Estimated) {
-            Some(estimate_contacts(&t.name, &t.motion, frames).map_err(rec(&t.name))?)
+            Some(estimate_contacts(&t.name, &t.motion, frames, kb.sites()).map_err(rec(&t.name))?)
         } else {
             None
         };
@@ -741,7 +768,7 @@ pub fn build(
     db: Option<&str>,
     name: Option<&str>,
     out_file: Option<&Path>,
-    mirror: bool,
+    params: &BuildParams,
     json_out: bool,
     out: &mut dyn Write,
 ) -> Result<(), Error> {
@@ -750,12 +777,12 @@ pub fn build(
         Some(d) if name.is_some() || out_file.is_none() => {
             let l = query.trim_start().to_ascii_lowercase();
             if l.starts_with("select") || l.starts_with("with") {
-                base_from_db(d, &query, mirror)?
+                base_from_db(d, &query, params)?
             } else {
-                base_from(kb_sources, mirror)?
+                base_from(kb_sources, params)?
             }
         }
-        _ => base_from(kb_sources, mirror)?,
+        _ => base_from(kb_sources, params)?,
     };
     let bytes = kb.to_bytes();
     if let Some(path) = out_file {
@@ -782,7 +809,7 @@ pub fn build(
         let record = fewimu_motiondb::KnowledgeBaseRecord {
             name: n.to_owned(),
             query: is_query.then(|| query.clone()),
-            params_json: json!({"rate_hz": kb.rate_hz(), "mirror": mirror, "sources": kb_sources})
+            params_json: json!({"rate_hz": kb.rate_hz(), "mirror": params.mirror, "sites": kb.sites().map(fewimu_reconstruction::SiteMap::to_json), "sources": kb_sources})
                 .to_string(),
             rate_hz: kb.rate_hz(),
             frame_count: kb.frames() as i64,
@@ -851,7 +878,13 @@ pub fn bench(
     json_out: bool,
     out: &mut dyn Write,
 ) -> Result<(), Error> {
-    let (kb, _, _) = base_from(kb_sources, true)?;
+    let (kb, _, _) = base_from(
+        kb_sources,
+        &BuildParams {
+            mirror: true,
+            ..BuildParams::default()
+        },
+    )?;
     let (tests, _) = load_takes(test)?;
     let Some(t) = tests.first() else {
         return Err(Error::Usage("--test: no AMC or BVH motion found".into()));

@@ -182,7 +182,14 @@ fn bad_input_is_refused_with_the_reason() {
         return;
     };
     let a = amc.to_str().unwrap();
-    let cases: [(&[&str], &str); 5] = [
+    let sites = dir.join("sites.json");
+    std::fs::write(&sites, r#"{"ankle": "ltibia"}"#).unwrap();
+    let sites = sites.to_str().unwrap();
+    let cases: [(&[&str], &str); 6] = [
+        (
+            &eval_args(a, &["--test", a, "--sites", sites]),
+            "'ankle' is not a site",
+        ),
         (
             &eval_args(a, &["--test", "/nonexistent/x.amc"]),
             "no such file",
@@ -209,4 +216,63 @@ fn bad_input_is_refused_with_the_reason() {
     let out = fewimu(&eval_args(broken.to_str().unwrap(), &["--test", a]));
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(!out.status.success() && err.contains("byte 8"), "{err}");
+}
+
+/// Bandai Namco takes (a floor-level `joint_Root` above `Hips`, bones along x, the pelvis
+/// turned 90° about z, `LowerLeg_L`/`LowerArm_L` names): a base of walks of two styles
+/// reconstructs a walk of a third, leave one style out, within a few centimetres of the
+/// retrieval lower bound — before the skeleton-agnostic root and heading every setup gave
+/// about 19 cm, as an average pose would.
+#[test]
+fn bandai_walks_reconstruct_leave_one_style_out_near_the_lower_bound() {
+    let Some(data) = fewimu_testdata::unpacked("bandai_namco_bvh", "dataset-2") else {
+        return;
+    };
+    let dir = scratch("bandai");
+    let (base, test) = (dir.join("base"), dir.join("test"));
+    std::fs::create_dir_all(&base).unwrap();
+    std::fs::create_dir_all(&test).unwrap();
+    for style in ["normal", "active"] {
+        for n in 1..=4 {
+            let f = format!("dataset-2_walk_{style}_{n:03}.bvh");
+            std::os::unix::fs::symlink(data.join(&f), base.join(&f)).unwrap();
+        }
+    }
+    let f = "dataset-2_walk_masculine_001.bvh";
+    std::os::unix::fs::symlink(data.join(f), test.join(f)).unwrap();
+    std::os::unix::fs::symlink(data.join(f), base.join(f)).unwrap();
+    let v = ok_json(&[
+        "reconstruct",
+        "eval",
+        "--kb",
+        base.to_str().unwrap(),
+        "--test",
+        test.to_str().unwrap(),
+        "--scenario",
+        "style",
+        "--setup",
+        "E",
+        "--method",
+        "gccmr,olng",
+        "--lower-bound",
+        "--json",
+    ]);
+    let runs = v["runs"].as_array().unwrap();
+    assert_eq!(runs.len(), 2);
+    for r in runs {
+        assert_eq!(r["scenario"], "style");
+        // The test take's own style is left out of its base: 8 walks remain.
+        assert!(r["base_frames"].as_u64().unwrap() < v["base"]["frames"].as_u64().unwrap());
+        let (rms, bound) = (
+            r["rms_cm"].as_f64().unwrap(),
+            r["lower_bound_cm"].as_f64().unwrap(),
+        );
+        assert!(bound > 0.0 && bound < rms, "{r}");
+        assert!(
+            rms < 12.0,
+            "{} {}: {rms} cm (bound {bound})",
+            r["method"],
+            r["setup"]
+        );
+    }
 }

@@ -168,7 +168,8 @@ fn pipeline(c: &mut Criterion) {
             (c, graph.best_sum())
         })
         .collect();
-    let mut synth = Synthesizer::new(&skeleton, &setup, kb.rate_hz(), params.synth).unwrap();
+    let mut synth =
+        Synthesizer::new(&skeleton, &setup, kb.rate_hz(), params.synth, kb.sites()).unwrap();
     let mut f = 0;
     g.bench_function("synthesis_per_frame", |b| {
         b.iter(|| {

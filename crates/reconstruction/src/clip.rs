@@ -23,7 +23,7 @@
 //! - **Contacts**: per foot, `fewimu_kinematics::foot_contacts` (foot point low and
 //!   still), unless the caller gives labels (annotations).
 
-use crate::sites::{placements, trunk_axes, Setup, Site};
+use crate::sites::{placements_with, trunk_axes, Setup, Site, SiteMap};
 use crate::{kin, Error, Result};
 use fewimu_contacts::FootState;
 use fewimu_kinematics::body::{lateral_axis, pelvis_rooted, side_and_part, Side};
@@ -118,6 +118,17 @@ impl ClipFrames {
         rate_hz: f64,
         labels: Option<&[[bool; 2]]>,
     ) -> Result<ClipFrames> {
+        ClipFrames::compute_with(name, motion, rate_hz, labels, None)
+    }
+
+    /// As [`ClipFrames::compute`], with the sites of `sites` where it names them.
+    pub fn compute_with(
+        name: &str,
+        motion: &Motion,
+        rate_hz: f64,
+        labels: Option<&[[bool; 2]]>,
+        sites: Option<&SiteMap>,
+    ) -> Result<ClipFrames> {
         if !(rate_hz.is_finite() && (5.0..=240.0).contains(&rate_hz)) {
             return Err(Error::OutOfRange {
                 name: "rate_hz",
@@ -145,8 +156,8 @@ impl ClipFrames {
             )));
         }
         let n = m.skeleton.len();
-        let sites = placements(&m.skeleton, name)?;
-        let sensors: Vec<_> = sites.iter().map(|p| p.sensor()).collect();
+        let placed = placements_with(&m.skeleton, name, sites)?;
+        let sensors: Vec<_> = placed.iter().map(|p| p.sensor()).collect();
         let readings = simulate(&m, &sensors, Gravity::default())
             .map_err(kin(format!("{name}: virtual sensors")))?;
         let mut acc_mps2 = vec![0.0f32; frames * 15];
@@ -282,6 +293,8 @@ pub struct InputFrames {
     pub contacts_annotated: Vec<[FootState; 2]>,
     /// The ground truth at the analysis rate.
     pub truth: ClipFrames,
+    /// The site map the input was simulated with, if any.
+    pub sites: Option<SiteMap>,
 }
 
 impl InputFrames {
@@ -309,7 +322,7 @@ impl InputFrames {
                     .chunks_exact(d)
                     .flat_map(|r| r[k * 3..k * 3 + 3].iter().copied())
                     .collect();
-                let (up, _) = trunk_axes(&self.truth.motion.skeleton);
+                let (up, _) = trunk_axes(&self.truth.motion.skeleton, self.sites.as_ref());
                 let up = [up.x as f32, up.y as f32, up.z as f32];
                 upright_contacts(&c, &acc, up, tilt, TILT_HALF_WINDOW)
             }
@@ -361,7 +374,21 @@ pub fn simulate_input(
     labels: Option<&[[bool; 2]]>,
     noise: Option<NoiseModel>,
 ) -> Result<InputFrames> {
-    let truth = ClipFrames::compute(name, motion, rate_hz, labels)?;
+    simulate_input_with(name, motion, setup, rate_hz, labels, noise, None)
+}
+
+/// As [`simulate_input`], with the sites of `sites` where it names them (a base's own
+/// map: `KnowledgeBase::sites`).
+pub fn simulate_input_with(
+    name: &str,
+    motion: &Motion,
+    setup: &Setup,
+    rate_hz: f64,
+    labels: Option<&[[bool; 2]]>,
+    noise: Option<NoiseModel>,
+    sites: Option<&SiteMap>,
+) -> Result<InputFrames> {
+    let truth = ClipFrames::compute_with(name, motion, rate_hz, labels, sites)?;
     let frames = truth.frames();
     let d = setup.dims();
     let mut acc = vec![0.0f32; frames * d];
@@ -393,6 +420,7 @@ pub fn simulate_input(
         acc_mps2: acc,
         contacts_annotated,
         truth,
+        sites: sites.cloned(),
     })
 }
 
@@ -404,8 +432,9 @@ pub fn estimate_contacts(
     name: &str,
     motion: &Motion,
     analysis_frames: usize,
+    sites: Option<&SiteMap>,
 ) -> Result<(Vec<[FootState; 2]>, Option<String>)> {
-    let trunk = Site::LowerTrunk.placement(&motion.skeleton, name)?;
+    let trunk = Site::LowerTrunk.placement_with(&motion.skeleton, name, sites)?;
     let r = simulate(motion, &[trunk.sensor()], Gravity::default())
         .map_err(kin(format!("{name}: virtual trunk sensor")))?;
     let r = &r[0];
@@ -418,7 +447,7 @@ pub fn estimate_contacts(
         Ok(i) => i,
         Err(e) => return Ok((unreliable, Some(e.to_string()))),
     };
-    let (_, forward) = trunk_axes(&motion.skeleton);
+    let (_, forward) = trunk_axes(&motion.skeleton, sites);
     let params = fewimu_contacts::gait::GaitParams {
         forward_axis: [forward.x as f32, forward.y as f32, forward.z as f32],
         ..Default::default()

@@ -10,7 +10,7 @@
 //! JSON header (rate, joints, clips), then the arrays little-endian in the order above.
 
 use crate::clip::{ClipFrames, ANALYSIS_RATE_HZ, ROOT_CHANNELS};
-use crate::sites::Setup;
+use crate::sites::{Setup, SiteMap};
 use crate::{kin, Error, Result};
 use fewimu_kinematics::{mirror, Axis, Joint, Motion, Skeleton};
 use nalgebra::{Quaternion, UnitQuaternion, Vector3};
@@ -39,12 +39,15 @@ pub struct ClipSource<'a> {
 }
 
 /// How a base is built.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct BuildParams {
     /// Analysis rate, Hz (25).
     pub rate_hz: f64,
     /// Add every clip mirrored left↔right too (the dissertation's `…M` bases).
     pub mirror: bool,
+    /// Sites on a skeleton the rules do not know; the base keeps the map, and its
+    /// reconstructions and test inputs use it.
+    pub sites: Option<SiteMap>,
 }
 
 impl Default for BuildParams {
@@ -52,6 +55,7 @@ impl Default for BuildParams {
         Self {
             rate_hz: ANALYSIS_RATE_HZ,
             mirror: false,
+            sites: None,
         }
     }
 }
@@ -76,6 +80,7 @@ pub struct ClipInfo {
 pub struct KnowledgeBase {
     rate_hz: f64,
     mirrored: bool,
+    sites: Option<SiteMap>,
     joints: Vec<Joint>,
     clips: Vec<ClipInfo>,
     clip_of: Vec<u32>,
@@ -95,6 +100,7 @@ impl KnowledgeBase {
         KnowledgeBase {
             rate_hz,
             mirrored,
+            sites: None,
             joints,
             clips: Vec::new(),
             clip_of: Vec::new(),
@@ -120,14 +126,17 @@ impl KnowledgeBase {
             joint.channels.clear();
         }
         let mut kb = KnowledgeBase::empty(params.rate_hz, params.mirror, joints);
+        kb.sites = params.sites.clone();
+        let sites = params.sites.as_ref();
         let total = sources.len() * if params.mirror { 2 } else { 1 };
         let mut done = 0;
         for src in sources {
-            let frames = ClipFrames::compute(
+            let frames = ClipFrames::compute_with(
                 &src.name,
                 src.motion,
                 params.rate_hz,
                 src.contacts.as_deref(),
+                sites,
             )?;
             kb.check_layout(&src.name, &frames.motion.skeleton)?;
             kb.push(&src.name, src.actor.clone(), false, &frames);
@@ -140,7 +149,13 @@ impl KnowledgeBase {
                     .contacts
                     .as_ref()
                     .map(|c| c.iter().map(|&[l, r]| [r, l]).collect());
-                let frames = ClipFrames::compute(&src.name, &m, params.rate_hz, labels.as_deref())?;
+                let frames = ClipFrames::compute_with(
+                    &src.name,
+                    &m,
+                    params.rate_hz,
+                    labels.as_deref(),
+                    sites,
+                )?;
                 kb.push(&src.name, src.actor.clone(), true, &frames);
                 done += 1;
                 progress(done, total);
@@ -208,6 +223,12 @@ impl KnowledgeBase {
     /// Whether the clips were added mirrored too.
     pub fn mirrored(&self) -> bool {
         self.mirrored
+    }
+
+    /// The site map the base was built with, if any (its test inputs and reconstructions
+    /// take it too).
+    pub fn sites(&self) -> Option<&SiteMap> {
+        self.sites.as_ref()
     }
 
     /// The clips.
@@ -320,6 +341,7 @@ impl KnowledgeBase {
     /// motion, or actors, out).
     pub fn subset(&self, keep: impl Fn(&ClipInfo) -> bool) -> KnowledgeBase {
         let mut out = KnowledgeBase::empty(self.rate_hz, self.mirrored, self.joints.clone());
+        out.sites = self.sites.clone();
         let jn = self.joints.len() * 4;
         for c in self.clips.iter().filter(|c| keep(c)) {
             let (a, b) = (c.start as usize, (c.start + c.frames) as usize);
@@ -377,6 +399,7 @@ impl KnowledgeBase {
         let header = json!({
             "rate_hz": self.rate_hz,
             "mirrored": self.mirrored,
+            "sites": self.sites.as_ref().map(SiteMap::to_json),
             "frames": self.frames(),
             "joints": self.joints.iter().map(|j| json!({
                 "name": j.name,
@@ -456,6 +479,12 @@ impl KnowledgeBase {
         let mirrored = field("mirrored")?
             .as_bool()
             .ok_or_else(|| bad(12, "mirrored is not a boolean".into()))?;
+        let sites = match header.get("sites") {
+            None | Some(Value::Null) => None,
+            Some(v) => {
+                Some(SiteMap::from_value(v).map_err(|e| bad(12, format!("header sites: {e}")))?)
+            }
+        };
         let frames = field("frames")?
             .as_u64()
             .ok_or_else(|| bad(12, "frames is not a count".into()))? as usize;
@@ -525,6 +554,7 @@ impl KnowledgeBase {
         Ok(KnowledgeBase {
             rate_hz,
             mirrored,
+            sites,
             joints,
             clips,
             clip_of,

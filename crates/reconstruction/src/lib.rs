@@ -32,7 +32,7 @@ pub mod recon;
 pub mod sites;
 pub mod synth;
 
-pub use clip::{simulate_input, ClipFrames, InputFrames, NoiseModel};
+pub use clip::{simulate_input, simulate_input_with, ClipFrames, InputFrames, NoiseModel};
 pub use eval::{eval_joints, ErrorReport};
 pub use graph::{Graph, GraphParams, ValidGraphParams};
 pub use index::FeatureIndex;
@@ -40,7 +40,7 @@ pub use kb::{BuildParams, ClipInfo, ClipSource, KnowledgeBase};
 pub use recon::{
     default_k, reconstruct, Method, Output, ReconstructParams, Reconstructor, StageTimes,
 };
-pub use sites::{Setup, Site, SitePlacement};
+pub use sites::{Setup, Site, SiteMap, SitePlacement};
 pub use synth::{SynthesisWeights, Synthesizer};
 
 /// Everything that can go wrong in this crate.

@@ -200,7 +200,13 @@ impl Reconstructor {
         }
         check_output_skeleton(&kb, skeleton, &params.setup)?;
         let graph = Graph::new(params.graph, kb.frames())?;
-        let synth = Synthesizer::new(skeleton, &params.setup, kb.rate_hz(), params.synth)?;
+        let synth = Synthesizer::new(
+            skeleton,
+            &params.setup,
+            kb.rate_hz(),
+            params.synth,
+            kb.sites(),
+        )?;
         let k = k.min(kb.frames());
         Ok(Reconstructor {
             kb,

@@ -212,11 +212,30 @@ impl SiteMap {
         self.entries[site.index()].as_ref()
     }
 
+    /// The JSON form, every entry as an object keyed by site name.
+    pub fn to_json(&self) -> serde_json::Value {
+        let mut obj = serde_json::Map::new();
+        for site in Site::ALL {
+            if let Some(e) = self.get(site) {
+                obj.insert(
+                    site.name().to_owned(),
+                    serde_json::json!({"joint": e.joint, "towards": e.towards, "share": e.share}),
+                );
+            }
+        }
+        serde_json::Value::Object(obj)
+    }
+
     /// Parses the JSON form (see the type's docs).
     pub fn from_json(text: &str) -> Result<SiteMap> {
+        let v: serde_json::Value = serde_json::from_str(text)
+            .map_err(|e| Error::BadSetup(format!("site map: not JSON: {e}")))?;
+        SiteMap::from_value(&v)
+    }
+
+    /// As [`SiteMap::from_json`], from parsed JSON.
+    pub fn from_value(v: &serde_json::Value) -> Result<SiteMap> {
         let bad = |why: String| Error::BadSetup(format!("site map: {why}"));
-        let v: serde_json::Value =
-            serde_json::from_str(text).map_err(|e| bad(format!("not JSON: {e}")))?;
         let obj = v
             .as_object()
             .ok_or_else(|| bad("expected an object keyed by site".into()))?;
@@ -275,14 +294,14 @@ impl SiteMap {
     }
 }
 
-/// The lower-trunk sensor's up and forward axes in its own frame, from the skeleton's
-/// rest pose: up from the trunk joint towards the neck (or head), forward = left × up
+/// The lower-trunk sensor's up and forward axes in its own frame (the trunk joint from
+/// `sites`, else the rules), from the skeleton's rest pose: up from the trunk joint towards the neck (or head), forward = left × up
 /// with left from the right hip to the left. `+y` and `+z` on ASF and CMU BVH; `+x` and
 /// `+z` on Bandai Namco, whose bones run along x. The tilt check of the contacts and the
 /// contact detector's forward axis take these, so no axis convention is assumed.
-pub fn trunk_axes(skeleton: &Skeleton) -> (Vector3<f64>, Vector3<f64>) {
+pub fn trunk_axes(skeleton: &Skeleton, sites: Option<&SiteMap>) -> (Vector3<f64>, Vector3<f64>) {
     let j = Site::LowerTrunk
-        .placement(skeleton, "")
+        .placement_with(skeleton, "", sites)
         .map_or(0, |p| p.joint);
     let rest = rest_positions_m(skeleton);
     let unit = |d: Vector3<f64>| (d.norm() > 1e-3).then(|| d.normalize());

@@ -33,7 +33,7 @@
 
 use crate::clip::{yaw, ROOT_CHANNELS};
 use crate::kb::KnowledgeBase;
-use crate::sites::{Setup, SitePlacement};
+use crate::sites::{Setup, SiteMap, SitePlacement};
 use crate::{Error, Result};
 use fewimu_kinematics::Skeleton;
 use nalgebra::{DMatrix, DVector, UnitQuaternion, Vector3};
@@ -146,6 +146,7 @@ impl Synthesizer {
         setup: &Setup,
         rate_hz: f64,
         params: SynthParams,
+        sites: Option<&SiteMap>,
     ) -> Result<Self> {
         if params.iterations > 100
             || params.max_components == 0
@@ -171,7 +172,7 @@ impl Synthesizer {
         let sensors = setup
             .sites
             .iter()
-            .map(|s| s.placement(skeleton, "output skeleton"))
+            .map(|s| s.placement_with(skeleton, "output skeleton", sites))
             .collect::<Result<Vec<_>>>()?;
         Ok(Synthesizer {
             parents: skeleton.joints().iter().map(|j| j.parent).collect(),
@@ -532,7 +533,7 @@ fn minimise(
 pub fn check_output_skeleton(kb: &KnowledgeBase, skeleton: &Skeleton, setup: &Setup) -> Result<()> {
     kb.check_skeleton("output skeleton", skeleton)?;
     for s in &setup.sites {
-        s.placement(skeleton, "output skeleton")?;
+        s.placement_with(skeleton, "output skeleton", kb.sites())?;
     }
     Ok(())
 }

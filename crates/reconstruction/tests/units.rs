@@ -1575,7 +1575,7 @@ fn sites_are_found_on_every_naming_convention() {
 fn the_trunk_axes_follow_the_skeleton_not_a_convention() {
     use fewimu_reconstruction::sites::trunk_axes;
     let plain = &clips()[0].motion.skeleton;
-    let (up, fwd) = trunk_axes(plain);
+    let (up, fwd) = trunk_axes(plain, None);
     assert!((up - Vector3::y()).norm() < 0.1, "{up}");
     assert!((fwd - Vector3::z()).norm() < 0.1, "{fwd}");
     // Bandai Namco's layout: bones along +x, left is −y in the pelvis frame.
@@ -1589,7 +1589,7 @@ fn the_trunk_axes_follow_the_skeleton_not_a_convention() {
         j("UpperLeg_R", Some(0), -0.02, 0.065),
     ])
     .unwrap();
-    let (up, fwd) = trunk_axes(&s);
+    let (up, fwd) = trunk_axes(&s, None);
     assert!((up - Vector3::x()).norm() < 1e-9, "{up}");
     assert!((fwd - Vector3::z()).norm() < 1e-9, "{fwd}");
 }
@@ -1647,4 +1647,130 @@ fn the_lower_bound_is_the_best_base_pose_by_brute_force() {
     )
     .unwrap();
     assert!(rms_error(&sk, &truth, &outputs).rms_cm() >= got.rms_cm());
+}
+
+/// `m` with every joint renamed `j0`, `j1`, … (no naming rule finds anything).
+fn anonymous(m: &Motion) -> Motion {
+    let joints = m
+        .skeleton
+        .joints()
+        .iter()
+        .enumerate()
+        .map(|(i, j)| {
+            let mut j = j.clone();
+            j.name = format!("j{i}");
+            j
+        })
+        .collect();
+    Motion::new(
+        Skeleton::new(joints).unwrap(),
+        m.rate_hz,
+        m.translations_m.clone(),
+        m.rotations.clone(),
+    )
+    .unwrap()
+}
+
+#[test]
+fn a_site_map_reconstructs_a_skeleton_the_rules_do_not_know_as_the_named_one() {
+    use fewimu_reconstruction::{simulate_input_with, SiteMap};
+    let s = &clips()[0].motion.skeleton;
+    let j = |n: &str| format!("j{}", s.index_of(n).unwrap());
+    let map = SiteMap::from_json(&format!(
+        r#"{{"1": {{"joint": "{}", "towards": "{}", "share": 0.9}},
+            "2": {{"joint": "{}", "towards": "{}", "share": 0.9}},
+            "3": {{"joint": "{}", "towards": "{}", "share": 1.0}},
+            "4": {{"joint": "{}", "towards": "{}", "share": 1.0}},
+            "lower trunk": "{}"}}"#,
+        j("ltibia"),
+        j("lfoot"),
+        j("rtibia"),
+        j("rfoot"),
+        j("lradius"),
+        j("lwrist"),
+        j("rradius"),
+        j("rwrist"),
+        j("lowerback")
+    ))
+    .unwrap();
+    let renamed: Vec<Motion> = clips().iter().map(|c| anonymous(&c.motion)).collect();
+    let sources: Vec<ClipSource> = clips()
+        .iter()
+        .zip(&renamed)
+        .zip(NAMES)
+        .map(|((c, m), n)| ClipSource {
+            name: n.to_owned(),
+            actor: None,
+            motion: m,
+            contacts: Some(c.contacts.clone()),
+        })
+        .collect();
+    // Without the map the rules refuse, naming the site and the joints.
+    let e = KnowledgeBase::build(&sources, &BuildParams::default(), &mut |_, _| {}).unwrap_err();
+    assert!(
+        e.to_string().contains("left ankle") && e.to_string().contains("j0 j1"),
+        "{e}"
+    );
+    let params = BuildParams {
+        sites: Some(map.clone()),
+        ..BuildParams::default()
+    };
+    let built = KnowledgeBase::build(&sources, &params, &mut |_, _| {}).unwrap();
+    // The base keeps its map through its bytes.
+    let base = Arc::new(KnowledgeBase::from_bytes(&built.to_bytes()).unwrap());
+    assert_eq!(base.sites(), Some(&map));
+    let setup = Setup::standard();
+    let p = probe();
+    let probe_renamed = anonymous(&p.motion);
+    let input = simulate_input_with(
+        "probe",
+        &probe_renamed,
+        &setup,
+        25.0,
+        Some(&p.contacts),
+        None,
+        base.sites(),
+    )
+    .unwrap();
+    let named = simulate_input("probe", &p.motion, &setup, 25.0, Some(&p.contacts), None).unwrap();
+    let worst = input
+        .acc_mps2
+        .iter()
+        .zip(&named.acc_mps2)
+        .map(|(a, b)| (a - b).abs())
+        .fold(0.0, f32::max);
+    assert!(
+        worst < 1e-3,
+        "the map's sensors read as the named ones: {worst}"
+    );
+    let sk = skeleton_of(&probe_renamed).unwrap();
+    let index = Arc::new(FeatureIndex::build(&base, &setup).unwrap());
+    let out = reconstruct(
+        base,
+        index,
+        &sk,
+        ReconstructParams::default(),
+        &input.acc_mps2,
+        &input.contacts_annotated,
+    )
+    .unwrap();
+    let named_out = reconstruct(
+        Arc::new(kb().clone()),
+        Arc::new(FeatureIndex::build(kb(), &setup).unwrap()),
+        &skeleton_of(&p.motion).unwrap(),
+        ReconstructParams::default(),
+        &named.acc_mps2,
+        &named.contacts_annotated,
+    )
+    .unwrap();
+    // Scored on the named skeleton (same layout), so the same joints count.
+    let named_sk = skeleton_of(&p.motion).unwrap();
+    let (a, b) = (
+        rms_error(&named_sk, &named.truth, &out).rms_cm(),
+        rms_error(&named_sk, &named.truth, &named_out).rms_cm(),
+    );
+    assert!(
+        a.is_finite() && (a - b).abs() < 0.05 * b.max(1.0),
+        "{a} vs {b} cm"
+    );
 }

@@ -909,7 +909,7 @@ pub fn reconstruction_motion(
 /// than 3 s, say) gets every frame unreliable and the reason.
 #[wasm_bindgen(js_name = estimateContacts, unchecked_return_type = "EstimatedContacts")]
 pub fn estimate_contacts(motion: &JsMotion, frames: usize) -> Result<JsValue, JsError> {
-    let (c, reason) = crate_estimate_contacts("the test motion", &motion.0, frames)
+    let (c, reason) = crate_estimate_contacts("the test motion", &motion.0, frames, None)
         .map_err(|e| js_error("estimateContacts", e))?;
     Ok(object(&[
         ("contacts", Uint8Array::from(&states_u8(&c)[..]).into()),
