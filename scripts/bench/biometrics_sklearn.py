@@ -421,8 +421,9 @@ def run_ours_seeds(args, filters):
 
 def run_ours_eval(args, filters, forest_seed=None):
     # One thread, as scikit-learn's n_jobs=1: train_seconds are then comparable.
+    # The dissertation's method only: the oracle compares the forest on the 56 features.
     base = fewimu_cmd(args) + ["biometrics", "eval", "--dataset", "voisard", str(args.data), "--json",
-                               "--threads", "1"]  # fmt: skip
+                               "--threads", "1", "--method", "dissertation"]  # fmt: skip
     if forest_seed is None:
         base += extra_params(args)
     else:
@@ -642,8 +643,15 @@ def main():
     ours_rows, have_ours = {}, not args.no_ours
     if have_ours:
         ours = json.loads(Path(args.ours_json).read_text()) if args.ours_json else run_ours_seeds(args, filters)
+        # Since issue 22 each evaluation has a step and a subject row, a method, and the
+        # validations are named 10fold_steps / loso: the oracle compares the step rows of
+        # the dissertation's method under the old names.
+        rename = {"10fold_steps": "10fold", "loso": "subject"}
         for r in ours["rows"]:
-            ours_rows[(r["task"], r["sensor"], r["features"], r["validation"])] = r
+            if r.get("level") == "subject" or r.get("method", "dissertation") != "dissertation":
+                continue
+            v = rename.get(r["validation"], r["validation"])
+            ours_rows[(r["task"], r["sensor"], r["features"], v)] = dict(r, validation=v)
 
     rows = []
     keys = [(t, s, f, v) for t in tasks for s in sensors for f in fsets for v in valids]

@@ -21,15 +21,14 @@
 //! * **RMSE** of a regression over the test steps, and per group of subjects (each gender,
 //!   each class of the quantity).
 
-use linfa::traits::Fit;
-use linfa::Dataset;
 use ndarray::{Array1, Array2};
 use rand::seq::SliceRandom;
 use rand::SeedableRng;
 use rand_xoshiro::Xoshiro256PlusPlus;
 
 use crate::error::{Error, Result};
-use crate::features::FEATURES;
+use crate::features::{FEATURES, ROW_WIDTH};
+use crate::gait::GAIT_FEATURES;
 use crate::forest::{argmax, ForestParams};
 use crate::tasks::{Demographics, Gender, Label, Task};
 
@@ -71,6 +70,9 @@ pub struct StepTable {
     pub features: Vec<f64>,
     /// Per row: the subject's index into the demographics.
     pub subject: Vec<usize>,
+    /// `rows × GAIT_FEATURES` ([`crate::gait`]), row-major, when every row has them;
+    /// empty otherwise (then only the 56 can be used).
+    pub gait: Vec<f64>,
 }
 
 impl StepTable {
@@ -94,10 +96,57 @@ impl StepTable {
         Ok(rows)
     }
 
-    /// The rows × `columns` matrix of `rows`.
+    /// Appends the steps of one recording with their gait features (`steps × 56` and
+    /// `steps × GAIT_FEATURES`); returns the rows added. A table takes gait features for
+    /// every row or for none.
+    pub fn push_gait(&mut self, subject: usize, features: &[f64], gait: &[f64]) -> Result<usize> {
+        if self.gait.len() != self.rows() * GAIT_FEATURES {
+            return Err(Error::Training(
+                "the table's earlier rows have no gait features".into(),
+            ));
+        }
+        let rows = features.len() / FEATURES;
+        if gait.len() != rows * GAIT_FEATURES {
+            return Err(Error::Training(format!(
+                "{} gait values for {rows} steps of {GAIT_FEATURES}",
+                gait.len()
+            )));
+        }
+        let added = self.push(subject, features)?;
+        self.gait.extend_from_slice(gait);
+        Ok(added)
+    }
+
+    /// Whether every row has its gait features.
+    pub fn has_gait(&self) -> bool {
+        self.gait.len() == self.rows() * GAIT_FEATURES && self.rows() > 0
+    }
+
+    /// Checks that `columns` exist in the table (the gait columns need [`Self::has_gait`]).
+    pub fn check_columns(&self, columns: &[usize]) -> Result<()> {
+        match columns.iter().find(|&&c| c >= ROW_WIDTH) {
+            Some(c) => Err(Error::Training(format!(
+                "column {c} does not exist (a row has {ROW_WIDTH})"
+            ))),
+            None if columns.iter().any(|&c| c >= FEATURES) && !self.has_gait() => {
+                Err(Error::Training(
+                    "the feature set needs the gait features, which the steps lack".into(),
+                ))
+            }
+            None => Ok(()),
+        }
+    }
+
+    /// The rows × `columns` matrix of `rows` (columns index a full row: the 56, then the
+    /// gait features; check them first with [`Self::check_columns`]).
     pub fn matrix(&self, rows: &[usize], columns: &[usize]) -> Array2<f64> {
         Array2::from_shape_fn((rows.len(), columns.len()), |(i, j)| {
-            self.features[rows[i] * FEATURES + columns[j]]
+            let c = columns[j];
+            if c < FEATURES {
+                self.features[rows[i] * FEATURES + c]
+            } else {
+                self.gait[rows[i] * GAIT_FEATURES + c - FEATURES]
+            }
         })
     }
 }
@@ -374,6 +423,81 @@ pub struct Evaluation {
     /// The same-run baseline: each fold's test steps given the training steps' most
     /// frequent class (classification rate, percent) or mean value (RMSE).
     pub baseline: f64,
+    /// Per table row: the forest's output (class probabilities, or the value as one
+    /// number), `None` when not tested.
+    pub outputs: Vec<Option<Vec<f64>>>,
+    /// Per table row: the baseline's prediction in its fold (the training majority class
+    /// or the training mean), `None` when not tested.
+    pub baseline_predictions: Vec<Option<f64>>,
+    /// The step and subject levels ([`Level`]).
+    pub levels: Vec<LevelSummary>,
+    /// Per tested subject: the estimate from all their steps.
+    pub per_subject: Vec<SubjectResult>,
+}
+
+/// What a figure counts: single steps, or subjects (each from all their steps).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Level {
+    /// Every test step on its own.
+    Step,
+    /// Each test subject's estimate from all their test steps (soft vote / mean).
+    Subject,
+}
+
+impl Level {
+    /// `step` or `subject`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Level::Step => "step",
+            Level::Subject => "subject",
+        }
+    }
+}
+
+/// The figures of one level.
+#[derive(Debug, Clone, PartialEq)]
+pub struct LevelSummary {
+    /// The level.
+    pub level: Level,
+    /// Units counted: test steps or test subjects.
+    pub n: usize,
+    /// Test subjects.
+    pub n_subjects: usize,
+    /// Classification: correct / counted, percent.
+    pub class_rate_pct: Option<f64>,
+    /// Its Wilson 95 % interval, percent (over the units counted: at the step level it
+    /// is too narrow, steps of one person not being independent).
+    pub class_rate_ci95_pct: Option<(f64, f64)>,
+    /// The training-majority baseline at this level, percent.
+    pub baseline_class_rate_pct: Option<f64>,
+    /// Regression: RMSE (cm or years).
+    pub rmse: Option<f64>,
+    /// Its subject-bootstrap 95 % interval ([`crate::stats::bootstrap_rmse`]).
+    pub rmse_ci95: Option<(f64, f64)>,
+    /// Regression: the mean absolute error.
+    pub mae: Option<f64>,
+    /// The training-mean baseline's RMSE at this level.
+    pub baseline_rmse: Option<f64>,
+}
+
+/// One test subject's estimate.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SubjectResult {
+    /// The subject (index into the demographics).
+    pub subject: usize,
+    /// Test steps.
+    pub steps: usize,
+    /// The true class (as a number) or value.
+    pub truth: f64,
+    /// The estimate: class of highest mean probability, or mean value.
+    pub estimate: f64,
+    /// Classification: the mean probability per class; empty for a regression.
+    pub mean_probability: Vec<f64>,
+    /// Regression: the standard deviation of the steps' values.
+    pub sd: f64,
+    /// The baseline's prediction for the subject (majority over its steps' folds, or
+    /// the mean of their training means).
+    pub baseline: f64,
 }
 
 /// Runs one task with one validation on the `columns` of a table.
@@ -597,26 +721,31 @@ fn subject_rate(
 }
 
 /// The fold's baseline: the squared errors of the training mean (regression) or the test
-/// steps of the training majority class.
+/// steps of the training majority class; and that mean or class.
 #[allow(clippy::type_complexity)]
 fn baseline(
     regression: bool,
     train: &[usize],
     test: &[usize],
     (value_of, class_of, k): (&dyn Fn(usize) -> f64, &dyn Fn(usize) -> usize, usize),
-) -> f64 {
+) -> (f64, f64) {
     if regression {
         let mean = train.iter().map(|&i| value_of(i)).sum::<f64>() / train.len() as f64;
-        test.iter()
+        let sum = test
+            .iter()
             .map(|&i| (value_of(i) - mean).powi(2))
-            .sum::<f64>()
+            .sum::<f64>();
+        (sum, mean)
     } else {
         let mut count = vec![0usize; k];
         train.iter().for_each(|&i| count[class_of(i)] += 1);
         let majority = (0..k)
             .max_by_key(|&c| (count[c], std::cmp::Reverse(c)))
             .unwrap_or(0);
-        test.iter().filter(|&&i| class_of(i) == majority).count() as f64
+        (
+            test.iter().filter(|&&i| class_of(i) == majority).count() as f64,
+            majority as f64,
+        )
     }
 }
 
@@ -642,8 +771,10 @@ fn run(
         Some(Label::Value(v)) => v,
         _ => f64::NAN,
     };
+    table.check_columns(columns)?;
     let mut predictions = vec![None; table.rows()];
     let mut probabilities: Vec<Option<Vec<f64>>> = vec![None; table.rows()];
+    let mut baseline_predictions: Vec<Option<f64>> = vec![None; table.rows()];
     let mut importance = vec![0.0; columns.len()];
     let mut trained = 0;
     let mut skipped = Vec::new();
@@ -671,9 +802,15 @@ fn run(
         };
         let x = table.matrix(&train, columns);
         let xt = table.matrix(&test, columns);
+        let groups: Vec<usize> = train.iter().map(|&i| table.subject[i]).collect();
+        assert!(
+            validation == Validation::TenFold
+                || !test.iter().any(|&i| groups.contains(&table.subject[i])),
+            "{name}: a test subject's steps are in the training rows"
+        );
         let model = if task.is_regression() {
-            let y: Array1<f64> = train.iter().map(|&i| value_of(i)).collect();
-            params.regressor().fit(&Dataset::new(x, y))
+            let y: Vec<f64> = train.iter().map(|&i| value_of(i)).collect();
+            params.regressor().fit_grouped(x.view(), &y, Some(&groups))
         } else {
             let y: Array1<usize> = train.iter().map(|&i| class_of(i)).collect();
             let distinct = {
@@ -689,20 +826,27 @@ fn run(
                 ));
                 continue;
             }
-            params.classifier().fit(&Dataset::new(x, y))
+            params
+                .classifier()
+                .fit_grouped(x.view(), y.as_slice().unwrap_or(&[]), Some(&groups))
         }?;
-        baseline_sum += baseline(
+        let (fold_baseline, predicted) = baseline(
             task.is_regression(),
             &train,
             &test,
             (&value_of, &class_of, k),
         );
+        baseline_sum += fold_baseline;
+        for &i in &test {
+            baseline_predictions[i] = Some(predicted);
+        }
         let values = model.predict_values(xt.view())?;
         let per = model.classes();
         for (j, &i) in test.iter().enumerate() {
             let v = &values[j * per..(j + 1) * per];
             if task.is_regression() {
                 predictions[i] = Some(v[0]);
+                probabilities[i] = Some(vec![v[0]]);
             } else {
                 predictions[i] = Some(argmax(v) as f64);
                 let mut p = vec![0.0; k];
@@ -740,6 +884,10 @@ fn run(
         subject_rate_pct: None,
         rmse: Vec::new(),
         importance_pct: importance,
+        outputs: Vec::new(),
+        baseline_predictions,
+        levels: Vec::new(),
+        per_subject: Vec::new(),
         baseline: if task.is_regression() {
             (baseline_sum / tested.len().max(1) as f64).sqrt()
         } else {
@@ -765,5 +913,178 @@ fn run(
         out.subject_rate_pct =
             subject_rate(table, &subjects, &tested, &probabilities, (k, &class_of));
     }
+    let truth: Vec<f64> = (0..table.rows())
+        .map(|i| match labels[i] {
+            Some(Label::Class(c)) => c as f64,
+            Some(Label::Value(v)) => v,
+            None => f64::NAN,
+        })
+        .collect();
+    out.outputs = probabilities;
+    let (levels, per_subject) = levels(
+        table,
+        &truth,
+        &out.outputs,
+        &out.baseline_predictions,
+        if task.is_regression() { 0 } else { k },
+        params.seed,
+    );
+    out.levels = levels;
+    out.per_subject = per_subject;
     Ok(out)
+}
+
+/// The step and subject levels of tested rows: `truth` per row (class as a number, or
+/// value), the forest's `outputs` (`k` probabilities, or one value when `k = 0`) and the
+/// baseline's predictions; `seed` seeds the RMSE bootstrap.
+pub fn levels(
+    table: &StepTable,
+    truth: &[f64],
+    outputs: &[Option<Vec<f64>>],
+    baseline_predictions: &[Option<f64>],
+    k: usize,
+    seed: u64,
+) -> (Vec<LevelSummary>, Vec<SubjectResult>) {
+    use crate::stats::{aggregate_subjects, bootstrap_rmse, wilson};
+    let estimates = aggregate_subjects(&table.subject, outputs, k);
+    let tested: Vec<usize> = (0..table.rows()).filter(|&i| outputs[i].is_some()).collect();
+    let per_subject: Vec<SubjectResult> = estimates
+        .into_iter()
+        .map(|e| {
+            let rows: Vec<usize> = tested
+                .iter()
+                .copied()
+                .filter(|&i| table.subject[i] == e.subject)
+                .collect();
+            let base: Vec<f64> = rows
+                .iter()
+                .filter_map(|&i| baseline_predictions[i])
+                .collect();
+            let baseline = if k == 0 {
+                base.iter().sum::<f64>() / base.len().max(1) as f64
+            } else {
+                let mut votes = vec![0usize; k];
+                base.iter().for_each(|&c| votes[(c as usize).min(k - 1)] += 1);
+                (0..k)
+                    .max_by_key(|&c| (votes[c], std::cmp::Reverse(c)))
+                    .unwrap_or(0) as f64
+            };
+            SubjectResult {
+                subject: e.subject,
+                steps: e.steps,
+                truth: rows.first().map_or(f64::NAN, |&i| truth[i]),
+                estimate: e.estimate,
+                mean_probability: e.mean_probability,
+                sd: e.sd,
+                baseline,
+            }
+        })
+        .collect();
+    let n_subjects = per_subject.len();
+    let mut out = Vec::new();
+    if k > 0 {
+        let step_pred = |i: usize| {
+            outputs[i]
+                .as_ref()
+                .map_or(usize::MAX, |p| crate::forest::argmax(p))
+        };
+        let right = tested
+            .iter()
+            .filter(|&&i| step_pred(i) as f64 == truth[i])
+            .count();
+        let base = tested
+            .iter()
+            .filter(|&&i| baseline_predictions[i] == Some(truth[i]))
+            .count();
+        let pct = |a: usize, n: usize| (n > 0).then(|| 100.0 * a as f64 / n as f64);
+        out.push(LevelSummary {
+            level: Level::Step,
+            n: tested.len(),
+            n_subjects,
+            class_rate_pct: pct(right, tested.len()),
+            class_rate_ci95_pct: wilson(right, tested.len()),
+            baseline_class_rate_pct: pct(base, tested.len()),
+            rmse: None,
+            rmse_ci95: None,
+            mae: None,
+            baseline_rmse: None,
+        });
+        let right = per_subject.iter().filter(|s| s.estimate == s.truth).count();
+        let base = per_subject.iter().filter(|s| s.baseline == s.truth).count();
+        out.push(LevelSummary {
+            level: Level::Subject,
+            n: n_subjects,
+            n_subjects,
+            class_rate_pct: pct(right, n_subjects),
+            class_rate_ci95_pct: wilson(right, n_subjects),
+            baseline_class_rate_pct: pct(base, n_subjects),
+            rmse: None,
+            rmse_ci95: None,
+            mae: None,
+            baseline_rmse: None,
+        });
+    } else {
+        let value = |i: usize| outputs[i].as_ref().and_then(|v| v.first()).copied();
+        let by_subject = |err: &dyn Fn(usize) -> f64| -> Vec<Vec<f64>> {
+            per_subject
+                .iter()
+                .map(|s| {
+                    tested
+                        .iter()
+                        .filter(|&&i| table.subject[i] == s.subject)
+                        .map(|&i| err(i))
+                        .collect()
+                })
+                .collect()
+        };
+        let sq = by_subject(&|i| (value(i).unwrap_or(f64::NAN) - truth[i]).powi(2));
+        let base_sq = by_subject(&|i| (baseline_predictions[i].unwrap_or(f64::NAN) - truth[i]).powi(2));
+        let abs_step = tested
+            .iter()
+            .map(|&i| (value(i).unwrap_or(f64::NAN) - truth[i]).abs())
+            .sum::<f64>()
+            / tested.len().max(1) as f64;
+        let step = bootstrap_rmse(&sq, seed);
+        let base_step = bootstrap_rmse(&base_sq, seed);
+        out.push(LevelSummary {
+            level: Level::Step,
+            n: tested.len(),
+            n_subjects,
+            class_rate_pct: None,
+            class_rate_ci95_pct: None,
+            baseline_class_rate_pct: None,
+            rmse: step.map(|s| s.0),
+            rmse_ci95: step.map(|s| (s.1, s.2)),
+            mae: Some(abs_step),
+            baseline_rmse: base_step.map(|s| s.0),
+        });
+        let subj_sq: Vec<Vec<f64>> = per_subject
+            .iter()
+            .map(|s| vec![(s.estimate - s.truth).powi(2)])
+            .collect();
+        let subj_base: Vec<Vec<f64>> = per_subject
+            .iter()
+            .map(|s| vec![(s.baseline - s.truth).powi(2)])
+            .collect();
+        let subj = bootstrap_rmse(&subj_sq, seed);
+        out.push(LevelSummary {
+            level: Level::Subject,
+            n: n_subjects,
+            n_subjects,
+            class_rate_pct: None,
+            class_rate_ci95_pct: None,
+            baseline_class_rate_pct: None,
+            rmse: subj.map(|s| s.0),
+            rmse_ci95: subj.map(|s| (s.1, s.2)),
+            mae: Some(
+                per_subject
+                    .iter()
+                    .map(|s| (s.estimate - s.truth).abs())
+                    .sum::<f64>()
+                    / n_subjects.max(1) as f64,
+            ),
+            baseline_rmse: bootstrap_rmse(&subj_base, seed).map(|s| s.0),
+        });
+    }
+    (out, per_subject)
 }

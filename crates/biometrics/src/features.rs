@@ -58,6 +58,20 @@ pub static FEATURE_NAMES: std::sync::LazyLock<Vec<String>> = std::sync::LazyLock
     v
 });
 
+/// Columns of a full row: the 56, then the [`crate::gait`] features.
+pub const ROW_WIDTH: usize = FEATURES + crate::gait::GAIT_FEATURES;
+
+/// The name of column `c` of a full row (the 56, then the gait features).
+pub fn column_name(c: usize) -> String {
+    if c < FEATURES {
+        FEATURE_NAMES[c].clone()
+    } else {
+        crate::gait::gait_names()
+            .get(c - FEATURES)
+            .map_or_else(|| format!("column_{c}"), |n| (*n).to_owned())
+    }
+}
+
 /// Which features a model uses.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum FeatureSet {
@@ -67,20 +81,42 @@ pub enum FeatureSet {
     Acceleration,
     /// The two step features and the angular velocity's 27: 29.
     Gyroscope,
+    /// The gait features only ([`crate::gait`]): gravity-aligned per step, step time
+    /// relative to the recording's, recording-level measures.
+    Gait,
+    /// The gait features' per-step part only (no recording-level measures).
+    GaitStep,
+    /// The 56 and the gait features.
+    AllGait,
 }
 
 impl FeatureSet {
-    /// Column indices of the set into the 56.
+    /// Whether the set needs the gait columns (rows of [`ROW_WIDTH`]).
+    pub fn uses_gait(self) -> bool {
+        matches!(
+            self,
+            FeatureSet::Gait | FeatureSet::GaitStep | FeatureSet::AllGait
+        )
+    }
+
+    /// Column indices of the set into a full row (the 56, then the gait features).
     pub fn columns(self) -> Vec<usize> {
         let per = STATISTICS.len();
         let axes = match self {
-            FeatureSet::All => 0..6,
+            FeatureSet::All | FeatureSet::AllGait => 0..6,
             FeatureSet::Acceleration => 0..3,
             FeatureSet::Gyroscope => 3..6,
+            FeatureSet::Gait => return (FEATURES..ROW_WIDTH).collect(),
+            FeatureSet::GaitStep => {
+                return (FEATURES..FEATURES + crate::gait::STEP_NAMES.len()).collect()
+            }
         };
         let mut c = vec![0, 1];
         for a in axes {
             c.extend(2 + a * per..2 + (a + 1) * per);
+        }
+        if self == FeatureSet::AllGait {
+            c.extend(FEATURES..ROW_WIDTH);
         }
         c
     }

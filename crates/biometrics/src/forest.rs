@@ -50,6 +50,10 @@ pub struct ForestParams {
     pub min_samples_split: usize,
     /// Grow each tree on a bootstrap sample (true).
     pub bootstrap: bool,
+    /// Draw the bootstrap sample by group (subject) rather than by row, when the fit is
+    /// given groups ([`ClassifierParams::fit_grouped`]): as many groups as there are,
+    /// with replacement, each drawn group's rows all counted once per draw (false).
+    pub group_bootstrap: bool,
     /// Bins per feature (256, at most 65,536).
     pub max_bins: usize,
     /// Seed of the generator (0).
@@ -66,6 +70,7 @@ impl Default for ForestParams {
             max_depth: None,
             min_samples_split: 2,
             bootstrap: true,
+            group_bootstrap: false,
             max_bins: 256,
             seed: 0,
             threads: 1,
@@ -548,12 +553,33 @@ struct Tree {
     importance: Vec<f64>,
 }
 
+/// Rows by group, for the grouped bootstrap.
+struct Groups {
+    rows: Vec<Vec<u32>>,
+}
+
+impl Groups {
+    fn new(of_row: &[usize]) -> Self {
+        let mut ids: Vec<usize> = of_row.to_vec();
+        ids.sort_unstable();
+        ids.dedup();
+        let mut rows = vec![Vec::new(); ids.len()];
+        for (r, g) in of_row.iter().enumerate() {
+            if let Ok(i) = ids.binary_search(g) {
+                rows[i].push(r as u32);
+            }
+        }
+        Self { rows }
+    }
+}
+
 fn grow_tree(
     data: &Binned,
     targets: &Targets,
     params: &ForestParams,
     kind: Kind,
     tree: usize,
+    groups: Option<&Groups>,
 ) -> Tree {
     let mut rng = Xoshiro256PlusPlus::seed_from_u64(
         params
@@ -563,7 +589,14 @@ fn grow_tree(
     );
     let n = data.rows;
     let mut weight = vec![0.0; n];
-    if params.bootstrap {
+    if let (true, Some(g)) = (params.bootstrap, groups) {
+        let k = g.rows.len();
+        for _ in 0..k {
+            for &r in &g.rows[rng.gen_range(0..k)] {
+                weight[r as usize] += 1.0;
+            }
+        }
+    } else if params.bootstrap {
         for _ in 0..n {
             weight[rng.gen_range(0..n)] += 1.0;
         }
@@ -602,12 +635,25 @@ fn fit_forest(
     targets: &Targets,
     params: &ForestParams,
     kind: Kind,
+    groups: Option<&[usize]>,
 ) -> Result<RandomForest> {
     let (rows, cols) = x.dim();
     params.check(cols)?;
     if rows == 0 {
         return Err(Error::Training("no training rows".into()));
     }
+    if let Some(g) = groups {
+        if g.len() != rows {
+            return Err(Error::Training(format!(
+                "{} groups for {rows} rows",
+                g.len()
+            )));
+        }
+    }
+    let groups = groups
+        .filter(|_| params.group_bootstrap)
+        .map(Groups::new);
+    let groups = groups.as_ref();
     if let Some((r, c)) = x
         .indexed_iter()
         .find(|(_, v)| !v.is_finite())
@@ -622,7 +668,7 @@ fn fit_forest(
     let threads = params.threads.clamp(1, params.trees);
     let trees: Vec<Tree> = if threads == 1 {
         (0..params.trees)
-            .map(|t| grow_tree(&data, targets, params, kind, t))
+            .map(|t| grow_tree(&data, targets, params, kind, t, groups))
             .collect()
     } else {
         let mut out: Vec<Option<Tree>> = (0..params.trees).map(|_| None).collect();
@@ -632,7 +678,7 @@ fn fit_forest(
                 let first = chunk_no * params.trees.div_ceil(threads);
                 s.spawn(move || {
                     for (i, slot) in chunk.iter_mut().enumerate() {
-                        *slot = Some(grow_tree(data, targets, params, kind, first + i));
+                        *slot = Some(grow_tree(data, targets, params, kind, first + i, groups));
                     }
                 });
             }
@@ -794,24 +840,29 @@ pub fn argmax(p: &[f64]) -> usize {
     best
 }
 
-impl<D, T> Fit<ArrayBase<D, Ix2>, T, Error> for ClassifierParams
-where
-    D: Data<Elem = f64>,
-    T: AsTargets<Elem = usize, Ix = Ix1>,
-{
-    type Object = RandomForest;
-
-    fn fit(&self, dataset: &DatasetBase<ArrayBase<D, Ix2>, T>) -> Result<RandomForest> {
-        let y = dataset.as_targets();
-        let y: Vec<usize> = y.iter().copied().collect();
-        if y.len() != dataset.records.nrows() {
+impl ClassifierParams {
+    /// Fits on `x` with class targets `y`; with `groups` (one per row, e.g. the subject)
+    /// and [`ForestParams::group_bootstrap`], each tree's bootstrap draws groups.
+    pub fn fit_grouped(
+        &self,
+        x: ArrayView2<f64>,
+        y: &[usize],
+        groups: Option<&[usize]>,
+    ) -> Result<RandomForest> {
+        if y.len() != x.nrows() {
             return Err(Error::Training(format!(
                 "{} targets for {} rows",
                 y.len(),
-                dataset.records.nrows()
+                x.nrows()
             )));
         }
         let classes = y.iter().copied().max().map_or(0, |m| m + 1);
+        if classes > MAX_CLASSES {
+            return Err(Error::Training(format!(
+                "class index {} found; at most {MAX_CLASSES} classes are supported",
+                classes - 1
+            )));
+        }
         let mut present = vec![false; classes];
         y.iter().for_each(|&c| present[c] = true);
         let distinct = present.iter().filter(|&&p| p).count();
@@ -820,19 +871,46 @@ where
                 "a classifier needs two classes; the training rows hold {distinct}"
             )));
         }
-        if classes > MAX_CLASSES {
+        let targets = Targets::Classes { y, classes };
+        fit_forest(x, &targets, &self.0, Kind::Classifier { classes }, groups)
+    }
+}
+
+impl RegressorParams {
+    /// Fits on `x` with value targets `y`; `groups` as [`ClassifierParams::fit_grouped`].
+    pub fn fit_grouped(
+        &self,
+        x: ArrayView2<f64>,
+        y: &[f64],
+        groups: Option<&[usize]>,
+    ) -> Result<RandomForest> {
+        if y.len() != x.nrows() {
             return Err(Error::Training(format!(
-                "class index {} found; at most {MAX_CLASSES} classes are supported",
-                classes - 1
+                "{} targets for {} rows",
+                y.len(),
+                x.nrows()
             )));
         }
-        let targets = Targets::Classes { y: &y, classes };
-        fit_forest(
-            dataset.records.view(),
-            &targets,
-            &self.0,
-            Kind::Classifier { classes },
-        )
+        if let Some(i) = y.iter().position(|v| !v.is_finite()) {
+            return Err(Error::Training(format!(
+                "target {i} is {}, not a finite number",
+                y[i]
+            )));
+        }
+        fit_forest(x, &Targets::Values(y), &self.0, Kind::Regressor, groups)
+    }
+}
+
+impl<D, T> Fit<ArrayBase<D, Ix2>, T, Error> for ClassifierParams
+where
+    D: Data<Elem = f64>,
+    T: AsTargets<Elem = usize, Ix = Ix1>,
+{
+    type Object = RandomForest;
+
+    fn fit(&self, dataset: &DatasetBase<ArrayBase<D, Ix2>, T>) -> Result<RandomForest> {
+        let y: Vec<usize> = dataset.as_targets().iter().copied().collect();
+        self.fit_grouped(dataset.records.view(), &y, None)
     }
 }
 
@@ -845,25 +923,7 @@ where
 
     fn fit(&self, dataset: &DatasetBase<ArrayBase<D, Ix2>, T>) -> Result<RandomForest> {
         let y: Vec<f64> = dataset.as_targets().iter().copied().collect();
-        if y.len() != dataset.records.nrows() {
-            return Err(Error::Training(format!(
-                "{} targets for {} rows",
-                y.len(),
-                dataset.records.nrows()
-            )));
-        }
-        if let Some(i) = y.iter().position(|v| !v.is_finite()) {
-            return Err(Error::Training(format!(
-                "target {i} is {}, not a finite number",
-                y[i]
-            )));
-        }
-        fit_forest(
-            dataset.records.view(),
-            &Targets::Values(&y),
-            &self.0,
-            Kind::Regressor,
-        )
+        self.fit_grouped(dataset.records.view(), &y, None)
     }
 }
 

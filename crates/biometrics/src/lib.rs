@@ -10,9 +10,12 @@ mod error;
 pub mod eval;
 pub mod features;
 pub mod forest;
+pub mod gait;
 pub mod model;
 pub mod preprocess;
 pub mod segment;
+pub mod split;
+pub mod stats;
 pub mod tasks;
 
 pub use error::{Error, Result};

@@ -12,14 +12,12 @@
 //! then per forest `u32` counts and the arrays `roots: u32`, `nodes: (f64, u32, u32)`,
 //! `leaf_values: f32`, `importance_pct: f64`. JSON holds the same with the arrays inline.
 
-use linfa::traits::Fit;
-use linfa::Dataset;
 use ndarray::{Array1, ArrayView2};
 use serde_json::{json, Value};
 
 use crate::error::{Error, Result};
 use crate::eval::StepTable;
-use crate::features::{FeatureSet, FEATURES, FEATURE_NAMES};
+use crate::features::{column_name, FeatureSet, FEATURES, ROW_WIDTH};
 use crate::forest::{argmax, ForestParams, Kind, Node, RandomForest, LEAF};
 use crate::tasks::{Demographics, Gender, Label, Task};
 
@@ -106,6 +104,7 @@ impl Model {
             return Err(Error::Training("no steps to train on".into()));
         }
         let columns = feature_set.columns();
+        table.check_columns(&columns)?;
         let mut forests = Vec::new();
         let mut subjects: Vec<usize> = table.subject.clone();
         subjects.sort_unstable();
@@ -120,6 +119,7 @@ impl Model {
                 .collect();
             let label = |i: usize| task.label(&demographics[table.subject[i]]);
             let x = table.matrix(&rows, &columns);
+            let groups: Vec<usize> = rows.iter().map(|&i| table.subject[i]).collect();
             let forest = if task.is_regression() {
                 let y: Array1<f64> = rows
                     .iter()
@@ -129,7 +129,13 @@ impl Model {
                     })
                     .collect();
                 (!rows.is_empty())
-                    .then(|| params.regressor().fit(&Dataset::new(x, y)))
+                    .then(|| {
+                        params.regressor().fit_grouped(
+                            x.view(),
+                            y.as_slice().unwrap_or(&[]),
+                            Some(&groups),
+                        )
+                    })
                     .transpose()?
             } else {
                 let y: Array1<usize> = rows
@@ -143,7 +149,13 @@ impl Model {
                 distinct.sort_unstable();
                 distinct.dedup();
                 (distinct.len() >= 2)
-                    .then(|| params.classifier().fit(&Dataset::new(x, y)))
+                    .then(|| {
+                        params.classifier().fit_grouped(
+                            x.view(),
+                            y.as_slice().unwrap_or(&[]),
+                            Some(&groups),
+                        )
+                    })
                     .transpose()?
             };
             forests.push(forest);
@@ -169,9 +181,32 @@ impl Model {
         crate::segment::SegmentParams::for_sensor(&self.sensor)
     }
 
+    /// Predicts every task from full rows of a recording's steps (`steps × ROW_WIDTH`:
+    /// the 56, then the gait features), at the model's rate: what a model of any feature
+    /// set takes.
+    pub fn predict_rows(&self, rows: &[f64], rate_hz: f64) -> Result<Prediction> {
+        if rows.len() % ROW_WIDTH != 0 {
+            return Err(Error::Training(format!(
+                "{} values are not whole rows of {ROW_WIDTH} (the 56 and the gait features)",
+                rows.len()
+            )));
+        }
+        self.predict_width(rows, ROW_WIDTH, rate_hz)
+    }
+
     /// Predicts every task from the features of a recording's steps (`steps × 56`), at the
-    /// model's rate.
+    /// model's rate. A model of a gait feature set needs [`Model::predict_rows`].
     pub fn predict(&self, features: &[f64], rate_hz: f64) -> Result<Prediction> {
+        if self.feature_set.uses_gait() {
+            return Err(Error::Training(format!(
+                "the model uses the gait features ({}): give whole rows of {ROW_WIDTH}",
+                feature_set_name(self.feature_set)
+            )));
+        }
+        self.predict_width(features, FEATURES, rate_hz)
+    }
+
+    fn predict_width(&self, features: &[f64], width: usize, rate_hz: f64) -> Result<Prediction> {
         if (rate_hz - self.rate_hz).abs() > 1e-6 * self.rate_hz {
             return Err(Error::Training(format!(
                 "the model was trained on {} Hz recordings and this one is {rate_hz} Hz: \
@@ -179,20 +214,20 @@ impl Model {
                 self.rate_hz, self.rate_hz
             )));
         }
-        if features.len() % FEATURES != 0 {
+        if features.len() % width != 0 {
             return Err(Error::Training(format!(
-                "{} feature values are not whole rows of {FEATURES}",
+                "{} feature values are not whole rows of {width}",
                 features.len()
             )));
         }
-        let steps = features.len() / FEATURES;
+        let steps = features.len() / width;
         if steps == 0 {
             return Err(Error::NoSteps(
                 "the recording has no steps to predict from".into(),
             ));
         }
         let columns = self.feature_set.columns();
-        let all = ArrayView2::from_shape((steps, FEATURES), features)
+        let all = ArrayView2::from_shape((steps, width), features)
             .map_err(|e| Error::Training(e.to_string()))?;
         let x = all.select(ndarray::Axis(1), &columns);
         let mut out = Prediction {
@@ -253,7 +288,7 @@ impl Model {
             "version": VERSION,
             "sensor": self.sensor,
             "features": feature_set_name(self.feature_set),
-            "feature_names": self.feature_set.columns().iter().map(|&c| FEATURE_NAMES[c].clone()).collect::<Vec<_>>(),
+            "feature_names": self.feature_set.columns().iter().map(|&c| column_name(c)).collect::<Vec<_>>(),
             "rate_hz": self.rate_hz,
             "trained_steps": self.trained_steps,
             "trained_subjects": self.trained_subjects,
@@ -461,15 +496,21 @@ pub fn feature_set_name(f: FeatureSet) -> &'static str {
         FeatureSet::All => "all",
         FeatureSet::Acceleration => "acc",
         FeatureSet::Gyroscope => "gyr",
+        FeatureSet::Gait => "gait",
+        FeatureSet::GaitStep => "gait-step",
+        FeatureSet::AllGait => "all+gait",
     }
 }
 
-/// The feature set called `all`, `acc` or `gyr`.
+/// The feature set called `all`, `acc`, `gyr`, `gait`, `gait-step` or `all+gait`.
 pub fn parse_feature_set(s: &str) -> Option<FeatureSet> {
     match s {
         "all" => Some(FeatureSet::All),
         "acc" => Some(FeatureSet::Acceleration),
         "gyr" => Some(FeatureSet::Gyroscope),
+        "gait" => Some(FeatureSet::Gait),
+        "gait-step" => Some(FeatureSet::GaitStep),
+        "all+gait" => Some(FeatureSet::AllGait),
         _ => None,
     }
 }
@@ -537,7 +578,7 @@ fn model_from(h: &Value, forests: Vec<Option<RandomForest>>) -> Result<Model> {
         .and_then(parse_feature_set)
         .ok_or_else(|| {
             Error::Model(format!(
-                "header: features {} is not all, acc or gyr",
+                "header: features {} is not all, acc, gyr, gait, gait-step or all+gait",
                 h["features"]
             ))
         })?;

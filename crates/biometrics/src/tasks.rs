@@ -6,6 +6,7 @@
 //! | `height` | ≤ 170, 171–179, ≥ 180 cm |
 //! | `age` | < 40, 40–49, ≥ 50 years |
 //! | `height_female`, `height_male`, `age_female`, `age_male` | the same classes within one gender (Table 4.5) |
+//! | `age_group` | < 60, ≥ 60 years (SisFall's young adults and over-60s) |
 //! | `height_cm`, `age_years` | regression on the value (Tables 4.12–4.13) |
 //!
 //! Heights are compared after rounding to whole centimetres, so 170.4 cm is "≤ 170".
@@ -35,6 +36,8 @@ pub enum Task {
     HeightWithin(Gender),
     /// Age classes within one gender.
     AgeWithin(Gender),
+    /// Young (< 60 years) or over 60 (SisFall's two groups, `SA*` and `SE*`).
+    AgeGroup,
     /// Height regression, cm.
     HeightCm,
     /// Age regression, years.
@@ -53,6 +56,10 @@ pub fn height_class(cm: f64) -> usize {
     }
 }
 
+/// The age from which a subject is in the older group of [`Task::AgeGroup`] (SisFall's
+/// `SE` subjects are 60 and over, its `SA` subjects 19–30).
+pub const AGE_GROUP_YEARS: f64 = 60.0;
+
 /// The age class: 0 < 40, 1 40–49, 2 ≥ 50 years.
 pub fn age_class(years: f64) -> usize {
     if years < 40.0 {
@@ -66,7 +73,7 @@ pub fn age_class(years: f64) -> usize {
 
 impl Task {
     /// Every task, in table order.
-    pub const ALL: [Task; 9] = [
+    pub const ALL: [Task; 10] = [
         Task::Gender,
         Task::Height,
         Task::Age,
@@ -74,6 +81,7 @@ impl Task {
         Task::HeightWithin(Gender::Male),
         Task::AgeWithin(Gender::Female),
         Task::AgeWithin(Gender::Male),
+        Task::AgeGroup,
         Task::HeightCm,
         Task::AgeYears,
     ];
@@ -88,6 +96,7 @@ impl Task {
             Task::HeightWithin(Gender::Male) => "height_male",
             Task::AgeWithin(Gender::Female) => "age_female",
             Task::AgeWithin(Gender::Male) => "age_male",
+            Task::AgeGroup => "age_group",
             Task::HeightCm => "height_cm",
             Task::AgeYears => "age_years",
         }
@@ -109,6 +118,7 @@ impl Task {
             Task::Gender => &["female", "male"],
             Task::Height | Task::HeightWithin(_) => &["≤170 cm", "171–179 cm", "≥180 cm"],
             Task::Age | Task::AgeWithin(_) => &["<40 y", "40–49 y", "≥50 y"],
+            Task::AgeGroup => &["<60 y", "≥60 y"],
             Task::HeightCm | Task::AgeYears => &[],
         }
     }
@@ -148,6 +158,9 @@ impl Task {
                 .age_years
                 .filter(|_| within(g))
                 .map(|a| Label::Class(age_class(a))),
+            Task::AgeGroup => d
+                .age_years
+                .map(|a| Label::Class(usize::from(a >= AGE_GROUP_YEARS))),
             Task::HeightCm => d.height_cm.map(Label::Value),
             Task::AgeYears => d.age_years.map(Label::Value),
         }

@@ -7,14 +7,17 @@
 #![allow(clippy::disallowed_methods)]
 
 use crate::error::{read_file, Error};
-use fewimu_biometrics::eval::{evaluate_with_fold_seed, task_folds, Evaluation};
-use fewimu_biometrics::features::{FEATURES, FEATURE_NAMES};
+use fewimu_biometrics::eval::{evaluate_with_fold_seed, task_folds, Evaluation, Level};
+use fewimu_biometrics::features::{column_name, FEATURES, FEATURE_NAMES};
+use fewimu_biometrics::gait::GAIT_FEATURES;
 use fewimu_biometrics::model::{feature_set_name, parse_feature_set, MODEL_TASKS};
 use fewimu_biometrics::{
     segment_steps, step_features, Demographics, FeatureSet, ForestParams, Gender, Model, Recording,
     SegmentParams, StepTable, Task, Validation,
 };
-use fewimu_motiondb::datasets::voisard;
+use fewimu_biometrics::gait::gait_features;
+use fewimu_biometrics::split::{Method, Split, DISSERTATION, GAIT};
+use fewimu_motiondb::datasets::{sisfall, voisard};
 use serde_json::{json, Value};
 use std::io::Write;
 use std::path::{Path, PathBuf};
@@ -23,9 +26,34 @@ use std::time::Instant;
 /// Dataset layouts.
 #[derive(Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
 pub enum Layout {
-    /// `voisard2023_ipol_gait_imu`.
+    /// `voisard2023_ipol_gait_imu`: lower back, left and right foot, 100 Hz.
     Voisard,
+    /// `sisfall_gait`: one waist unit at 200 Hz, walking D01 and D02.
+    Sisfall,
 }
+
+impl Layout {
+    /// `voisard` or `sisfall`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Layout::Voisard => "voisard",
+            Layout::Sisfall => "sisfall",
+        }
+    }
+
+    /// The sensor placements of the layout.
+    pub fn sensors(self) -> &'static [&'static str] {
+        match self {
+            Layout::Voisard => &SENSORS,
+            Layout::Sisfall => &[sisfall::PLACEMENT],
+        }
+    }
+}
+
+/// The SisFall activities used: walking slowly and quickly, which every subject did.
+/// Jogging (D03, D04) is left out: one over-60 subject has no D04, and jogging's steps
+/// are another gait; the stairs (D05, D06) are not level walking (D06: one over-60).
+pub const SISFALL_ACTIVITIES: [&str; 2] = ["D01", "D02"];
 
 /// Sensor placements of the Voisard layout.
 pub const SENSORS: [&str; 3] = ["lb", "lf", "rf"];
@@ -41,6 +69,14 @@ pub struct Selection {
     pub features: Vec<String>,
     /// `10fold`, `subject`.
     pub validations: Vec<String>,
+    /// `dissertation`, `gait`, `candidate` (empty: the first two).
+    pub methods: Vec<String>,
+    /// The candidate method's feature set and grouped bootstrap (`--candidate`).
+    pub candidate: Option<(FeatureSet, bool)>,
+    /// The subjects used ([`Split`]).
+    pub split: Option<Split>,
+    /// Train on the development subjects, test on the held-out ones.
+    pub holdout_split: bool,
 }
 
 /// Forest options shared by the commands.
@@ -82,10 +118,12 @@ struct Recorded {
     sensor: String,
     steps: Vec<(usize, usize)>,
     features: Vec<f64>,
+    gait: Vec<f64>,
 }
 
 /// A dataset: its subjects and every recording's steps.
 struct Steps {
+    dataset: Layout,
     root: PathBuf,
     names: Vec<String>,
     demographics: Vec<Demographics>,
@@ -107,15 +145,70 @@ impl Steps {
             .iter()
             .filter(|r| r.sensor == sensor && !without.contains(&self.names[r.subject]))
         {
-            // Whole rows by construction (step_features).
-            let _ = t.push(r.subject, &r.features);
+            // Whole rows by construction (step_features, gait_features).
+            let _ = t.push_gait(r.subject, &r.features, &r.gait);
         }
         t
     }
+
+    /// Keeps only the subjects of `split` (renumbered).
+    fn keep(mut self, split: Split) -> Result<Self, Error> {
+        if split == Split::All {
+            return Ok(self);
+        }
+        let ds = self.dataset.name();
+        let kept: Vec<usize> = (0..self.names.len())
+            .filter(|&i| split.contains(ds, &self.names[i]))
+            .collect();
+        if kept.is_empty() {
+            return Err(Error::Usage(format!(
+                "{}: no subject of the {split:?} split",
+                self.root.display()
+            )));
+        }
+        self.recordings.retain(|r| kept.contains(&r.subject));
+        for r in &mut self.recordings {
+            r.subject = kept.iter().position(|&k| k == r.subject).unwrap_or(0);
+        }
+        self.names = kept.iter().map(|&i| self.names[i].clone()).collect();
+        self.demographics = kept.iter().map(|&i| self.demographics[i]).collect();
+        Ok(self)
+    }
+
+    /// Appends another folder's subjects (same layout and rate; a subject already read
+    /// is an error).
+    fn merge(mut self, other: Steps) -> Result<Self, Error> {
+        if let Some(n) = other.names.iter().find(|n| self.names.contains(n)) {
+            return Err(Error::Usage(format!(
+                "{}: subject {n} is also in {}",
+                other.root.display(),
+                self.root.display()
+            )));
+        }
+        if (other.rate_hz - self.rate_hz).abs() > 1e-9 {
+            return Err(Error::Usage(format!(
+                "{}: {} Hz where {} is {} Hz",
+                other.root.display(),
+                other.rate_hz,
+                self.root.display(),
+                self.rate_hz
+            )));
+        }
+        let offset = self.names.len();
+        self.names.extend(other.names);
+        self.demographics.extend(other.demographics);
+        self.skipped.extend(other.skipped);
+        self.recordings
+            .extend(other.recordings.into_iter().map(|mut r| {
+                r.subject += offset;
+                r
+            }));
+        Ok(self)
+    }
 }
 
-/// Rate, steps and features of one recording.
-type StepsOf = (f64, Vec<(usize, usize)>, Vec<f64>);
+/// Rate, steps, the 56 features and the gait features of one recording.
+type StepsOf = (f64, Vec<(usize, usize)>, Vec<f64>, Vec<f64>);
 
 /// The steps and features of one recording, cropped to `[start, end)` when given.
 fn recording_steps(
@@ -137,10 +230,11 @@ fn recording_steps(
     let rec = Recording::new(rate, &acc, &gyr).map_err(fail)?;
     let seg = segment_steps(&rec, params).map_err(fail)?;
     let features = step_features(&rec, &seg.steps).map_err(fail)?;
-    Ok((rate, seg.steps, features))
+    let gait = gait_features(&rec, &seg.steps, seg.step_period_s).map_err(fail)?;
+    Ok((rate, seg.steps, features, gait))
 }
 
-/// Demographics from `participants.csv` (`fewimu_motiondb::datasets::voisard::participants`:
+/// Demographics from `participants.csv` (`fewimu_motiondb::datasets::participants`:
 /// strict, an error names the line); none without the file.
 fn participants(root: &Path) -> Result<Vec<(String, Demographics)>, Error> {
     let path = root.join("participants.csv");
@@ -154,6 +248,144 @@ fn participants(root: &Path) -> Result<Vec<(String, Demographics)>, Error> {
         .into_iter()
         .map(|p| (p.subject, p.demographics))
         .collect())
+}
+
+/// Reads a folder of `layout`.
+fn read_dataset(layout: Layout, root: &Path, sensors: &[String]) -> Result<Steps, Error> {
+    match layout {
+        Layout::Voisard => voisard(root, sensors),
+        Layout::Sisfall => sisfall_folder(root),
+    }
+}
+
+/// Reads several folders of one layout and keeps the subjects of `split`.
+fn read_all(
+    layout: Layout,
+    roots: &[PathBuf],
+    sensors: &[String],
+    split: Split,
+) -> Result<Steps, Error> {
+    let mut out: Option<Steps> = None;
+    for r in roots {
+        let d = read_dataset(layout, r, sensors)?;
+        out = Some(match out {
+            None => d,
+            Some(o) => o.merge(d)?,
+        });
+    }
+    out.ok_or_else(|| Error::Usage("no dataset folder given".into()))?
+        .keep(split)
+}
+
+/// Every file below `dir`, sorted.
+fn files_below(dir: &Path, out: &mut Vec<PathBuf>) -> Result<(), Error> {
+    let entries = std::fs::read_dir(dir).map_err(|source| Error::Io {
+        path: dir.to_owned(),
+        source,
+    })?;
+    let mut paths: Vec<PathBuf> = entries.flatten().map(|e| e.path()).collect();
+    paths.sort();
+    for p in paths {
+        if p.is_dir() {
+            files_below(&p, out)?;
+        } else {
+            out.push(p);
+        }
+    }
+    Ok(())
+}
+
+/// Reads the SisFall layout: `<subject>/<activity>_<subject>_R<trial>.txt` anywhere below
+/// `root` (the activities of [`SISFALL_ACTIVITIES`]), demographics from the
+/// `participants.csv` in `root` or its parent (through
+/// `fewimu_motiondb::datasets::participants`).
+fn sisfall_folder(root: &Path) -> Result<Steps, Error> {
+    let mut table = participants(root)?;
+    if table.is_empty() {
+        if let Some(parent) = root.parent() {
+            table = participants(parent)?;
+        }
+    }
+    if table.is_empty() {
+        return Err(Error::Usage(format!(
+            "{}: no participants.csv here or in the parent folder (SisFall's demographics)",
+            root.display()
+        )));
+    }
+    let mut files = Vec::new();
+    files_below(root, &mut files)?;
+    let mut out = Steps {
+        dataset: Layout::Sisfall,
+        root: root.to_owned(),
+        names: Vec::new(),
+        demographics: Vec::new(),
+        recordings: Vec::new(),
+        skipped: Vec::new(),
+        rate_hz: 0.0,
+    };
+    let params = SegmentParams::for_sensor(sisfall::PLACEMENT);
+    for path in files {
+        let Some(name) = sisfall::parse_name(&path.to_string_lossy()) else {
+            continue;
+        };
+        if !SISFALL_ACTIVITIES.contains(&name.activity.as_str()) {
+            continue;
+        }
+        let Some((_, demo)) = table
+            .iter()
+            .find(|(n, _)| n.eq_ignore_ascii_case(&name.subject))
+        else {
+            out.skipped.push(format!(
+                "{}: subject {} is not in participants.csv",
+                path.display(),
+                name.subject
+            ));
+            continue;
+        };
+        let subject = match out.names.iter().position(|n| *n == name.subject) {
+            Some(i) => i,
+            None => {
+                out.names.push(name.subject.clone());
+                out.demographics.push(*demo);
+                out.names.len() - 1
+            }
+        };
+        match recording_steps(&path, None, &params) {
+            Ok((rate, steps, features, gait)) => {
+                if out.rate_hz == 0.0 {
+                    out.rate_hz = rate;
+                } else if (rate - out.rate_hz).abs() > 1e-9 {
+                    return Err(Error::Usage(format!(
+                        "{}: {rate} Hz where the others are {} Hz",
+                        path.display(),
+                        out.rate_hz
+                    )));
+                }
+                out.recordings.push(Recorded {
+                    subject,
+                    trial: format!("{}_R{:02}", name.activity, name.trial),
+                    sensor: sisfall::PLACEMENT.to_owned(),
+                    steps,
+                    features,
+                    gait,
+                });
+            }
+            Err(e) => out.skipped.push(e.to_string()),
+        }
+    }
+    if out.recordings.is_empty() {
+        return Err(Error::Usage(format!(
+            "{}: no SisFall walking recording ({}) gave steps{}",
+            root.display(),
+            SISFALL_ACTIVITIES.join(", "),
+            if out.skipped.is_empty() {
+                String::new()
+            } else {
+                format!(" ({})", out.skipped.join("; "))
+            }
+        )));
+    }
+    Ok(out)
 }
 
 /// Reads the Voisard layout: `GaitData/<s>-<t>_{lb,lf,rf}.txt` with `<s>-<t>.json`, the
@@ -192,6 +424,7 @@ fn voisard(root: &Path, sensors: &[String]) -> Result<Steps, Error> {
         )));
     }
     let mut out = Steps {
+        dataset: Layout::Voisard,
         root: root.to_owned(),
         names: Vec::new(),
         demographics: Vec::new(),
@@ -221,7 +454,7 @@ fn voisard(root: &Path, sensors: &[String]) -> Result<Steps, Error> {
                 continue;
             }
             match recording_steps(&path, crop, &SegmentParams::for_sensor(sensor)) {
-                Ok((rate, steps, features)) => {
+                Ok((rate, steps, features, gait)) => {
                     if out.rate_hz == 0.0 {
                         out.rate_hz = rate;
                     } else if (rate - out.rate_hz).abs() > 1e-9 {
@@ -237,6 +470,7 @@ fn voisard(root: &Path, sensors: &[String]) -> Result<Steps, Error> {
                         sensor: sensor.clone(),
                         steps,
                         features,
+                        gait,
                     });
                 }
                 // A recording without steps is reported, not fatal.
@@ -275,48 +509,105 @@ fn opt(v: Option<f64>) -> Value {
     v.filter(|x| x.is_finite()).map_or(Value::Null, Value::from)
 }
 
-fn row_json(
+/// How a row is run: its method's name, the feature set's name and columns, and the
+/// grouped bootstrap.
+struct RowMethod {
+    method: &'static str,
+    features: String,
+    columns: Vec<usize>,
+    group_bootstrap: bool,
+}
+
+/// The validation's name in the output: `10fold_steps`, `loso` or `holdout`.
+fn validation_label(v: Validation) -> &'static str {
+    match v {
+        Validation::TenFold => "10fold_steps",
+        Validation::Subject => "loso",
+        Validation::Holdout => "holdout",
+    }
+}
+
+fn pair(v: Option<(f64, f64)>) -> Value {
+    v.map_or(Value::Null, |(a, b)| json!([a, b]))
+}
+
+/// The step and subject rows of one evaluation.
+fn rows_json(
     e: &Evaluation,
     sensor: &str,
-    features: &str,
-    columns: &[usize],
+    m: &RowMethod,
+    names: &[String],
     seconds: f64,
-) -> Value {
+) -> Vec<Value> {
     let mut top: Vec<(usize, f64)> = e.importance_pct.iter().copied().enumerate().collect();
     top.sort_by(|a, b| b.1.total_cmp(&a.1));
     let c = e.classes.as_ref();
-    json!({
-        "task": e.task.name(),
-        "sensor": sensor,
-        "features": features,
-        "validation": e.validation.name(),
-        "classes": e.task.classes(),
-        "n_rows": e.test_rows,
-        "n_subjects": e.subjects,
-        "excluded_rows": e.excluded_rows,
-        "class_rate_pct": opt(c.map(|c| c.class_rate_pct)),
-        "sensitivity_pct": opt(c.and_then(|c| c.sensitivity_pct)),
-        "specificity_pct": opt(c.and_then(|c| c.specificity_pct)),
-        "ppv_pct": opt(c.and_then(|c| c.ppv_pct)),
-        "confusion": c.map(|c| json!(c.confusion)),
-        "chi2_p": opt(c.and_then(|c| c.chi2_p)),
-        "subject_rate_pct": opt(e.subject_rate_pct),
-        "baseline_class_rate_pct": opt((!e.task.is_regression()).then_some(e.baseline)),
-        "baseline_rmse": opt(e.task.is_regression().then_some(e.baseline)),
-        "rmse": e.rmse.first().map(|g| g.rmse),
-        "rmse_unit": e.task.unit(),
-        "rmse_groups": e.rmse.iter().map(|g| json!({"group": g.group, "steps": g.steps, "rmse": g.rmse})).collect::<Vec<_>>(),
-        "importance_top": top.iter().take(10).map(|&(i, p)| json!({"feature": FEATURE_NAMES[columns[i]], "pct": p})).collect::<Vec<_>>(),
-        "skipped_folds": e.skipped_folds,
-        "train_seconds": seconds,
-        "skipped": Value::Null,
-    })
+    let classes = e.task.classes();
+    e.levels
+        .iter()
+        .map(|l| {
+            let mut r = json!({
+                "task": e.task.name(),
+                "sensor": sensor,
+                "method": m.method,
+                "features": m.features,
+                "group_bootstrap": m.group_bootstrap,
+                "validation": validation_label(e.validation),
+                "level": l.level.name(),
+                "classes": classes,
+                "n_rows": e.test_rows,
+                "n": l.n,
+                "n_subjects": l.n_subjects,
+                "excluded_rows": e.excluded_rows,
+                "class_rate_pct": opt(l.class_rate_pct),
+                "ci95_pct": pair(l.class_rate_ci95_pct),
+                "baseline_class_rate_pct": opt(l.baseline_class_rate_pct),
+                "rmse": opt(l.rmse),
+                "rmse_ci95": pair(l.rmse_ci95),
+                "mae": opt(l.mae),
+                "baseline_rmse": opt(l.baseline_rmse),
+                "rmse_unit": e.task.unit(),
+                "train_seconds": seconds,
+                "skipped_folds": e.skipped_folds,
+                "skipped": Value::Null,
+            });
+            if l.level == Level::Step {
+                r["sensitivity_pct"] = opt(c.and_then(|c| c.sensitivity_pct));
+                r["specificity_pct"] = opt(c.and_then(|c| c.specificity_pct));
+                r["ppv_pct"] = opt(c.and_then(|c| c.ppv_pct));
+                r["confusion"] = c.map_or(Value::Null, |c| json!(c.confusion));
+                r["chi2_p"] = opt(c.and_then(|c| c.chi2_p));
+                r["subject_rate_pct"] = opt(e.subject_rate_pct);
+                r["rmse_groups"] = e.rmse.iter().map(|g| json!({"group": g.group, "steps": g.steps, "rmse": g.rmse})).collect();
+                r["importance_top"] = top.iter().take(10).map(|&(i, p)| json!({"feature": column_name(m.columns[i]), "pct": p})).collect();
+            } else {
+                r["subjects"] = e
+                    .per_subject
+                    .iter()
+                    .map(|s| {
+                        let name = names.get(s.subject).cloned().unwrap_or_default();
+                        if e.task.is_regression() {
+                            json!({"subject": name, "steps": s.steps, "truth": s.truth, "estimate": s.estimate, "sd": s.sd, "baseline": s.baseline})
+                        } else {
+                            let k = s.estimate as usize;
+                            json!({"subject": name, "steps": s.steps,
+                                "truth": classes.get(s.truth as usize), "estimate": classes.get(k),
+                                "probability": s.mean_probability.get(k), "baseline": classes.get(s.baseline as usize)})
+                        }
+                    })
+                    .collect();
+            }
+            r
+        })
+        .collect()
 }
 
-fn skipped_row(task: Task, sensor: &str, features: &str, v: &str, why: String) -> Value {
+fn skipped_row(task: Task, sensor: &str, m: &RowMethod, v: &str, why: String) -> Value {
     json!({
-        "task": task.name(), "sensor": sensor, "features": features, "validation": v,
-        "classes": task.classes(), "n_rows": 0, "class_rate_pct": null, "sensitivity_pct": null,
+        "task": task.name(), "sensor": sensor, "method": m.method, "features": m.features,
+        "group_bootstrap": m.group_bootstrap, "validation": v, "level": Value::Null,
+        "classes": task.classes(), "n_rows": 0, "n_subjects": 0, "class_rate_pct": null,
+        "ci95_pct": null, "baseline_class_rate_pct": null, "sensitivity_pct": null,
         "specificity_pct": null, "ppv_pct": null, "confusion": null, "chi2_p": null,
         "rmse": null, "train_seconds": 0.0, "skipped": why,
     })
@@ -336,48 +627,132 @@ fn holdout(
     let mut all = train.clone();
     let offset = demo_train.len();
     for (i, &s) in test.subject.iter().enumerate() {
-        all.push(s + offset, &test.features[i * FEATURES..(i + 1) * FEATURES])?;
+        all.push_gait(
+            s + offset,
+            &test.features[i * FEATURES..(i + 1) * FEATURES],
+            &test.gait[i * GAIT_FEATURES..(i + 1) * GAIT_FEATURES],
+        )?;
     }
     let demo: Vec<Demographics> = demo_train.iter().chain(demo_test).copied().collect();
     fewimu_biometrics::eval::evaluate_split(&all, &demo, columns, task, params, &|s| s >= offset)
 }
 
+/// The methods a run compares.
+fn row_methods(sel: &Selection) -> Result<Vec<RowMethod>, Error> {
+    let feature_sets = chosen(&["all", "acc", "gyr"], &sel.features, "features")?;
+    let methods = chosen(
+        &["dissertation", "gait", "candidate"],
+        &sel.methods,
+        "method",
+    )?;
+    let methods: Vec<&str> = if sel.methods.is_empty() {
+        let mut m = vec!["dissertation", "gait"];
+        if sel.candidate.is_some() {
+            m.push("candidate");
+        }
+        m
+    } else {
+        methods
+    };
+    let one = |m: Method| RowMethod {
+        method: m.name,
+        features: feature_set_name(m.features).to_owned(),
+        columns: m.features.columns(),
+        group_bootstrap: m.group_bootstrap,
+    };
+    let mut out = Vec::new();
+    for m in methods {
+        match m {
+            "dissertation" => {
+                for fs in &feature_sets {
+                    let set = parse_feature_set(fs).unwrap_or(FeatureSet::All);
+                    out.push(RowMethod {
+                        features: (*fs).to_owned(),
+                        columns: set.columns(),
+                        ..one(DISSERTATION)
+                    });
+                }
+            }
+            "gait" => out.push(one(GAIT)),
+            _ => {
+                let (set, grouped) = sel.candidate.ok_or_else(|| {
+                    Error::Usage("--method candidate needs --candidate FEATURES[:grouped]".into())
+                })?;
+                out.push(RowMethod {
+                    method: "candidate",
+                    features: feature_set_name(set).to_owned(),
+                    columns: set.columns(),
+                    group_bootstrap: grouped,
+                });
+            }
+        }
+    }
+    Ok(out)
+}
+
 /// `fewimu biometrics eval`.
 #[allow(clippy::too_many_arguments)]
 pub fn eval(
-    path: &Path,
-    test: Option<&Path>,
+    layout: Layout,
+    paths: &[PathBuf],
+    test: &[PathBuf],
     sel: &Selection,
     forest: ForestArgs,
     json_out: bool,
     out: &mut impl Write,
 ) -> Result<(), Error> {
-    let sensors = chosen(&SENSORS, &sel.sensors, "sensor")?;
+    let sensors = chosen(layout.sensors(), &sel.sensors, "sensor")?;
     let sensor_names: Vec<String> = sensors.iter().map(|s| (*s).to_owned()).collect();
     let task_names: Vec<&str> = Task::ALL.iter().map(|t| t.name()).collect();
     let tasks: Vec<Task> = chosen(&task_names, &sel.tasks, "task")?
         .into_iter()
         .filter_map(Task::parse)
         .collect();
-    let feature_sets = chosen(&["all", "acc", "gyr"], &sel.features, "features")?;
-    let validations: Vec<&str> = if test.is_some() {
+    let methods = row_methods(sel)?;
+    let holdout_run = !test.is_empty() || sel.holdout_split;
+    if !test.is_empty() && sel.holdout_split {
+        return Err(Error::Usage(
+            "--test and --holdout-split both name the test subjects: give one".into(),
+        ));
+    }
+    let validations: Vec<&str> = if holdout_run {
         vec!["holdout"]
     } else {
-        chosen(&["10fold", "subject"], &sel.validations, "validation")?
+        chosen(
+            &["10fold", "subject", "10fold_steps", "loso"],
+            &sel.validations,
+            "validation",
+        )?
     };
     let started = Instant::now();
-    let data = voisard(path, &sensor_names)?;
-    let test_data = test.map(|t| voisard(t, &sensor_names)).transpose()?;
-    if let (Some(t), Some(dir)) = (&test_data, test) {
+    let split = sel.split.unwrap_or(if sel.holdout_split {
+        Split::Dev
+    } else {
+        Split::All
+    });
+    let data = read_all(layout, paths, &sensor_names, split)?;
+    let test_data = if sel.holdout_split {
+        Some(read_all(layout, paths, &sensor_names, Split::Test)?)
+    } else if test.is_empty() {
+        None
+    } else {
+        Some(read_all(layout, test, &sensor_names, Split::All)?)
+    };
+    let path_list = |p: &[PathBuf]| {
+        p.iter()
+            .map(|p| p.display().to_string())
+            .collect::<Vec<_>>()
+            .join(", ")
+    };
+    if let Some(t) = &test_data {
         if t.names.iter().all(|n| data.names.contains(n)) {
             return Err(Error::Usage(format!(
                 "--test {}: every one of its subjects is also in {}: nothing to test on",
-                dir.display(),
-                path.display()
+                path_list(test),
+                path_list(paths)
             )));
         }
     }
-    let params = forest.params();
     let mut rows = Vec::new();
     for sensor in &sensors {
         let table = data.table(sensor);
@@ -386,26 +761,37 @@ pub fn eval(
         let test_table = test_data
             .as_ref()
             .map(|t| t.table_without(sensor, &data.names));
-        for fs in &feature_sets {
-            let set = parse_feature_set(fs).unwrap_or(FeatureSet::All);
-            let columns = set.columns();
+        let mut names = data.names.clone();
+        if let Some(t) = &test_data {
+            names.extend(t.names.iter().cloned());
+        }
+        for m in &methods {
+            let params = ForestParams {
+                group_bootstrap: m.group_bootstrap,
+                ..forest.params()
+            };
             for &task in &tasks {
                 for v in &validations {
                     let t0 = Instant::now();
-                    let result = match (&test_table, Validation::parse(v)) {
+                    let val = match *v {
+                        "10fold" | "10fold_steps" => Some(Validation::TenFold),
+                        "subject" | "loso" => Some(Validation::Subject),
+                        _ => None,
+                    };
+                    let result = match (&test_table, val) {
                         (Some(tt), _) => holdout(
                             &table,
                             tt,
                             &data.demographics,
                             test_data.as_ref().map_or(&[][..], |d| &d.demographics[..]),
-                            &columns,
+                            &m.columns,
                             task,
                             &params,
                         ),
                         (None, Some(val)) => evaluate_with_fold_seed(
                             &table,
                             &data.demographics,
-                            &columns,
+                            &m.columns,
                             task,
                             val,
                             &params,
@@ -414,25 +800,31 @@ pub fn eval(
                         (None, None) => continue,
                     };
                     let secs = t0.elapsed().as_secs_f64();
-                    rows.push(match result {
-                        Ok(e) => {
-                            let mut r = row_json(&e, sensor, fs, &columns, secs);
-                            if test.is_some() {
-                                r["validation"] = "holdout".into();
-                            }
-                            r
-                        }
-                        Err(e) => skipped_row(task, sensor, fs, v, e.to_string()),
-                    });
+                    match result {
+                        Ok(e) => rows.extend(rows_json(&e, sensor, m, &names, secs)),
+                        Err(e) => rows.push(skipped_row(
+                            task,
+                            sensor,
+                            m,
+                            val.map_or("holdout", validation_label),
+                            e.to_string(),
+                        )),
+                    }
                 }
             }
         }
     }
+    let params = forest.params();
     let summary = json!({
-        "dataset": "voisard",
-        "path": path.display().to_string(),
-        "test_path": test.map(|t| t.display().to_string()),
+        "dataset": layout.name(),
+        "path": path_list(paths),
+        "paths": paths.iter().map(|p| p.display().to_string()).collect::<Vec<_>>(),
+        "split": format!("{split:?}").to_lowercase(),
+        "activities": (layout == Layout::Sisfall).then_some(&SISFALL_ACTIVITIES[..]),
+        "test_path": (!test.is_empty()).then(|| path_list(test)),
+        "holdout_split": sel.holdout_split,
         "subjects": data.names.len(),
+        "subject_names": data.names,
         "test_subjects": test_data
             .as_ref()
             .map(|t| t.names.iter().filter(|n| !data.names.contains(n)).count()),
@@ -455,8 +847,9 @@ pub fn eval(
     }
     writeln!(
         out,
-        "Voisard {}: {} subjects, {} steps ({} trees, {} features per split, seed {}){}",
-        data.root.display(),
+        "{} {}: {} subjects, {} steps ({} trees, {} features per split, seed {}){}",
+        layout.name(),
+        path_list(paths),
         data.names.len(),
         summary["steps"],
         params.trees,
@@ -479,62 +872,74 @@ pub fn eval(
 fn print_rows(out: &mut impl Write, rows: &[Value]) -> Result<(), Error> {
     writeln!(
         out,
-        "\n{:<6} {:<13} {:<4} {:<8} {:>6} {:>7} {:>7} {:>7} {:>7} {:>9} {:>8} {:>9}",
-        "sensor",
+        "\n{:<5} {:<13} {:<12} {:<8} {:<12} {:<7} {:>5} {:>6} {:>15} {:>7} {:>16} {:>7}",
+        "sens.",
         "task",
+        "method",
         "feat",
-        "valid.",
-        "steps",
+        "validation",
+        "level",
+        "subj",
         "rate %",
-        "sens %",
-        "spec %",
-        "PPV %",
-        "χ² p",
-        "subj %",
-        "RMSE"
+        "95 % CI",
+        "base %",
+        "RMSE (95 % CI)",
+        "base"
     )?;
     let f = |v: &Value| v.as_f64().map_or("—".to_owned(), |x| format!("{x:.1}"));
+    let ci = |v: &Value| match (v[0].as_f64(), v[1].as_f64()) {
+        (Some(a), Some(b)) => format!("{a:.1}–{b:.1}"),
+        _ => "—".to_owned(),
+    };
+    let s = |r: &Value, k: &str| r[k].as_str().unwrap_or("").to_owned();
     for r in rows {
         if let Some(why) = r["skipped"].as_str() {
             writeln!(
                 out,
-                "{:<6} {:<13} {:<4} {:<8} skipped: {why}",
-                r["sensor"].as_str().unwrap_or(""),
-                r["task"].as_str().unwrap_or(""),
-                r["features"].as_str().unwrap_or(""),
-                r["validation"].as_str().unwrap_or("")
+                "{:<5} {:<13} {:<12} {:<8} {:<12} skipped: {why}",
+                s(r, "sensor"),
+                s(r, "task"),
+                s(r, "method"),
+                s(r, "features"),
+                s(r, "validation")
             )?;
             continue;
         }
+        let rmse = match r["rmse"].as_f64() {
+            Some(x) => format!("{x:.1} ({})", ci(&r["rmse_ci95"])),
+            None => "—".to_owned(),
+        };
         writeln!(
             out,
-            "{:<6} {:<13} {:<4} {:<8} {:>6} {:>7} {:>7} {:>7} {:>7} {:>9} {:>8} {:>9}",
-            r["sensor"].as_str().unwrap_or(""),
-            r["task"].as_str().unwrap_or(""),
-            r["features"].as_str().unwrap_or(""),
-            r["validation"].as_str().unwrap_or(""),
-            r["n_rows"],
+            "{:<5} {:<13} {:<12} {:<8} {:<12} {:<7} {:>5} {:>6} {:>15} {:>7} {:>16} {:>7}",
+            s(r, "sensor"),
+            s(r, "task"),
+            s(r, "method"),
+            s(r, "features"),
+            s(r, "validation"),
+            s(r, "level"),
+            r["n_subjects"],
             f(&r["class_rate_pct"]),
-            f(&r["sensitivity_pct"]),
-            f(&r["specificity_pct"]),
-            f(&r["ppv_pct"]),
-            r["chi2_p"]
-                .as_f64()
-                .map_or("—".to_owned(), |p| format!("{p:.1e}")),
-            f(&r["subject_rate_pct"]),
-            r["rmse"].as_f64().map_or("—".to_owned(), |x| format!(
-                "{x:.1} {}",
-                r["rmse_unit"].as_str().unwrap_or("")
-            )),
+            ci(&r["ci95_pct"]),
+            f(&r["baseline_class_rate_pct"]),
+            rmse,
+            f(&r["baseline_rmse"]),
         )?;
     }
     Ok(())
 }
 
-/// `fewimu biometrics features`: `DIR/steps.csv` with the folds of every task.
-pub fn features(path: &Path, dir: &Path, seed: u64, out: &mut impl Write) -> Result<(), Error> {
-    let sensors: Vec<String> = SENSORS.iter().map(|s| (*s).to_owned()).collect();
-    let data = voisard(path, &sensors)?;
+/// `fewimu biometrics features`: `DIR/steps.csv` with the folds of every task, then the
+/// gait features.
+pub fn features(
+    layout: Layout,
+    paths: &[PathBuf],
+    dir: &Path,
+    seed: u64,
+    out: &mut impl Write,
+) -> Result<(), Error> {
+    let sensors: Vec<String> = layout.sensors().iter().map(|s| (*s).to_owned()).collect();
+    let data = read_all(layout, paths, &sensors, Split::All)?;
     std::fs::create_dir_all(dir).map_err(|source| Error::Io {
         path: dir.to_owned(),
         source,
@@ -547,16 +952,20 @@ pub fn features(path: &Path, dir: &Path, seed: u64, out: &mut impl Write) -> Res
     for t in Task::ALL {
         csv.push_str(&format!(",fold_{}", t.name()));
     }
+    for n in fewimu_biometrics::gait::gait_names() {
+        csv.push(',');
+        csv.push_str(n);
+    }
     csv.push('\n');
     let mut rows = 0;
-    for sensor in SENSORS {
+    for sensor in &sensors {
         let table = data.table(sensor);
         let folds: Vec<Vec<Option<usize>>> = Task::ALL
             .iter()
             .map(|&t| task_folds(&table, &data.demographics, t, Validation::TenFold, seed).0)
             .collect();
         let mut row = 0;
-        for r in data.recordings.iter().filter(|r| r.sensor == sensor) {
+        for r in data.recordings.iter().filter(|r| r.sensor == *sensor) {
             let d = data.demographics[r.subject];
             for (j, &(a, b)) in r.steps.iter().enumerate() {
                 let o = |v: Option<f64>| v.map_or(String::new(), |x| x.to_string());
@@ -576,6 +985,9 @@ pub fn features(path: &Path, dir: &Path, seed: u64, out: &mut impl Write) -> Res
                 for f in &folds {
                     csv.push_str(&format!(",{}", f[row].map_or(-1, |x| x as i64)));
                 }
+                for v in &r.gait[j * GAIT_FEATURES..(j + 1) * GAIT_FEATURES] {
+                    csv.push_str(&format!(",{v:?}"));
+                }
                 csv.push('\n');
                 row += 1;
             }
@@ -589,26 +1001,53 @@ pub fn features(path: &Path, dir: &Path, seed: u64, out: &mut impl Write) -> Res
     })?;
     writeln!(
         out,
-        "{}: {rows} steps of {} subjects",
+        "{}: {rows} steps of {} subjects ({})",
         file.display(),
-        data.names.len()
+        data.names.len(),
+        layout.name()
     )?;
     Ok(())
 }
 
-/// `fewimu biometrics train`.
+/// `fewimu biometrics train`: `method` (`dissertation`, `gait`) sets the feature set and
+/// the bootstrap unless `features` names a feature set.
+#[allow(clippy::too_many_arguments)]
 pub fn train(
-    path: &Path,
-    sensor: &str,
-    features: &str,
+    layout: Layout,
+    paths: &[PathBuf],
+    sensor: Option<&str>,
+    method: &str,
+    features: Option<&str>,
     forest: ForestArgs,
     model_path: &Path,
     out: &mut impl Write,
 ) -> Result<(), Error> {
-    let set = parse_feature_set(features)
-        .ok_or_else(|| Error::Usage(format!("--features {features}: expected all, acc or gyr")))?;
+    let m = match method {
+        "dissertation" => DISSERTATION,
+        "gait" => GAIT,
+        _ => {
+            return Err(Error::Usage(format!(
+                "--method {method}: expected dissertation or gait"
+            )))
+        }
+    };
+    let set = match features {
+        None => m.features,
+        Some(f) => parse_feature_set(f).ok_or_else(|| {
+            Error::Usage(format!(
+                "--features {f}: expected all, acc, gyr, gait, gait-step or all+gait"
+            ))
+        })?,
+    };
+    let sensor = sensor.unwrap_or(layout.sensors()[0]);
+    chosen(layout.sensors(), &[sensor.to_owned()], "sensor")?;
     let sensors = vec![sensor.to_owned()];
-    let data = voisard(path, &sensors)?;
+    let data = read_all(layout, paths, &sensors, Split::All)?;
+    let path = paths.first().map_or(Path::new(""), PathBuf::as_path);
+    let params = ForestParams {
+        group_bootstrap: m.group_bootstrap,
+        ..forest.params()
+    };
     let t0 = Instant::now();
     let mut model = Model::train(
         &data.table(sensor),
@@ -616,15 +1055,18 @@ pub fn train(
         sensor,
         set,
         data.rate_hz,
-        &forest.params(),
+        &params,
     )
     .map_err(|e| Error::Usage(format!("{}: {e}", path.display())))?;
     // Under the names the database gives them, so the app can tell a subject it saw.
-    model.subjects = data
-        .names
-        .iter()
-        .map(fewimu_motiondb::import::names::voisard_actor)
-        .collect();
+    model.subjects = match layout {
+        Layout::Voisard => data
+            .names
+            .iter()
+            .map(fewimu_motiondb::import::names::voisard_actor)
+            .collect(),
+        Layout::Sisfall => data.names.clone(),
+    };
     let secs = t0.elapsed().as_secs_f64();
     let bytes = match model_path.extension().and_then(|e| e.to_str()) {
         Some("json") => serde_json::to_vec(&model.to_json()).unwrap_or_default(),
@@ -683,9 +1125,14 @@ pub fn predict(
     out: &mut impl Write,
 ) -> Result<(), Error> {
     let model = load_model(model_path)?;
-    let (rate, steps, features) = recording_steps(file, None, &model.segment_params())?;
+    let (rate, steps, features, gait) = recording_steps(file, None, &model.segment_params())?;
+    let rows: Vec<f64> = features
+        .chunks_exact(FEATURES)
+        .zip(gait.chunks_exact(GAIT_FEATURES))
+        .flat_map(|(a, b)| a.iter().chain(b).copied())
+        .collect();
     let p = model
-        .predict(&features, rate)
+        .predict_rows(&rows, rate)
         .map_err(|e| Error::Usage(format!("{}: {e}", file.display())))?;
     let mut tasks = Vec::new();
     let (mut ci, mut vi) = (0, 0);

@@ -566,25 +566,40 @@ struct SensorsDecodeCmd {
 #[derive(clap::Args)]
 struct BiometricsEvalCmd {
     /// Dataset layout (`voisard`: GaitData/<s>-<t>_{lb,lf,rf}.txt, <s>-<t>.json,
-    /// participants.csv).
-    #[arg(long, value_enum)]
+    /// participants.csv; `sisfall`: <subject>/D01_<subject>_R01.txt …, participants.csv).
+    #[arg(long, value_enum, default_value = "voisard")]
     dataset: biometrics::Layout,
-    /// The dataset's folder.
-    path: PathBuf,
-    /// Train on PATH, test on this folder's subjects.
+    /// The dataset's folders (several are combined: same layout, placement and rate).
+    #[arg(required = true)]
+    path: Vec<PathBuf>,
+    /// Train on PATH, test on these folders' subjects (comma-separated or repeated).
+    #[arg(long, value_delimiter = ',')]
+    test: Vec<PathBuf>,
+    /// Only these subjects: `dev` (the development split), `test` (the held-out
+    /// subjects) or `all` (fewimu_biometrics::split).
     #[arg(long)]
-    test: Option<PathBuf>,
-    /// Only these sensors (lb, lf, rf), comma-separated.
+    split: Option<String>,
+    /// Train on the development subjects of PATH, test on its held-out ones.
+    #[arg(long)]
+    holdout_split: bool,
+    /// Only these sensors (lb, lf, rf; waist for SisFall), comma-separated.
     #[arg(long, value_delimiter = ',')]
     sensor: Vec<String>,
     /// Only these tasks (gender, height, age, height_female, height_male, age_female,
-    /// age_male, height_cm, age_years).
+    /// age_male, age_group, height_cm, age_years).
     #[arg(long, value_delimiter = ',')]
     task: Vec<String>,
-    /// Only these feature sets (all, acc, gyr).
+    /// Feature sets of the dissertation's method (all, acc, gyr).
     #[arg(long, value_delimiter = ',')]
     features: Vec<String>,
-    /// Only these validations (10fold, subject).
+    /// Methods: dissertation, gait, candidate (default: dissertation and gait).
+    #[arg(long, value_delimiter = ',')]
+    method: Vec<String>,
+    /// The candidate method: a feature set (all, acc, gyr, gait, gait-step, all+gait),
+    /// `:grouped` for the subject-grouped bootstrap.
+    #[arg(long)]
+    candidate: Option<String>,
+    /// Only these validations (10fold, subject; also 10fold_steps, loso).
     #[arg(long, value_delimiter = ',')]
     validation: Vec<String>,
     #[command(flatten)]
@@ -597,10 +612,11 @@ struct BiometricsEvalCmd {
 #[derive(clap::Args)]
 struct BiometricsFeaturesCmd {
     /// Dataset layout.
-    #[arg(long, value_enum)]
+    #[arg(long, value_enum, default_value = "voisard")]
     dataset: biometrics::Layout,
-    /// The dataset's folder.
-    path: PathBuf,
+    /// The dataset's folders.
+    #[arg(required = true)]
+    path: Vec<PathBuf>,
     /// Output folder.
     #[arg(long)]
     out: PathBuf,
@@ -612,16 +628,20 @@ struct BiometricsFeaturesCmd {
 #[derive(clap::Args)]
 struct BiometricsTrainCmd {
     /// Dataset layout.
-    #[arg(long, value_enum)]
+    #[arg(long, value_enum, default_value = "voisard")]
     dataset: biometrics::Layout,
-    /// The dataset's folder.
-    path: PathBuf,
-    /// Sensor placement (lb, lf, rf).
-    #[arg(long, default_value = "lb")]
-    sensor: String,
-    /// Feature set (all, acc, gyr).
-    #[arg(long, default_value = "all")]
-    features: String,
+    /// The dataset's folders.
+    #[arg(required = true)]
+    path: Vec<PathBuf>,
+    /// Sensor placement (lb, lf, rf; waist for SisFall; default: the layout's first).
+    #[arg(long)]
+    sensor: Option<String>,
+    /// Method: dissertation (the 56, bootstrap over steps) or gait.
+    #[arg(long, default_value = "dissertation")]
+    method: String,
+    /// Feature set (all, acc, gyr, gait, gait-step, all+gait; default: the method's).
+    #[arg(long)]
+    features: Option<String>,
     #[command(flatten)]
     forest: ForestOpts,
     /// The model file (.bin or .json).
@@ -776,16 +796,48 @@ impl ContactsEvalCmd {
 
 impl BiometricsEvalCmd {
     fn run(self, out: &mut impl Write) -> Result<(), Error> {
+        let split = self
+            .split
+            .as_deref()
+            .map(|s| {
+                fewimu_biometrics::split::Split::parse(s).ok_or_else(|| {
+                    Error::Usage(format!("--split {s}: expected all, dev or test"))
+                })
+            })
+            .transpose()?;
+        let candidate = self
+            .candidate
+            .as_deref()
+            .map(|c| {
+                let (set, grouped) = match c.strip_suffix(":grouped") {
+                    Some(s) => (s, true),
+                    None => (c, false),
+                };
+                fewimu_biometrics::model::parse_feature_set(set)
+                    .map(|f| (f, grouped))
+                    .ok_or_else(|| {
+                        Error::Usage(format!(
+                            "--candidate {c}: expected a feature set (all, acc, gyr, gait, \
+                             gait-step, all+gait), optionally with :grouped"
+                        ))
+                    })
+            })
+            .transpose()?;
         let sel = biometrics::Selection {
             sensors: self.sensor,
             tasks: self.task,
             features: self.features,
             validations: self.validation,
+            methods: self.method,
+            candidate,
+            split,
+            holdout_split: self.holdout_split,
         };
         let forest = self.forest.into();
         biometrics::eval(
+            self.dataset,
             &self.path,
-            self.test.as_deref(),
+            &self.test,
             &sel,
             forest,
             self.json,
@@ -796,7 +848,7 @@ impl BiometricsEvalCmd {
 
 impl BiometricsFeaturesCmd {
     fn run(self, out: &mut impl Write) -> Result<(), Error> {
-        biometrics::features(&self.path, &self.out, self.seed, out)
+        biometrics::features(self.dataset, &self.path, &self.out, self.seed, out)
     }
 }
 
@@ -804,9 +856,11 @@ impl BiometricsTrainCmd {
     fn run(self, out: &mut impl Write) -> Result<(), Error> {
         let c = self;
         biometrics::train(
+            c.dataset,
             &c.path,
-            &c.sensor,
-            &c.features,
+            c.sensor.as_deref(),
+            &c.method,
+            c.features.as_deref(),
             c.forest.into(),
             &c.out,
             out,

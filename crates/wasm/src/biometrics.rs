@@ -341,6 +341,7 @@ impl JsTable {
         Ok(JsTable(StepTable {
             features,
             subject: subject.iter().map(|&s| s as usize).collect(),
+            gait: Vec::new(),
         }))
     }
 
