@@ -420,8 +420,8 @@ pub struct Evaluation {
     pub rmse: Vec<GroupError>,
     /// Mean importance over the folds' forests, percent, per column used.
     pub importance_pct: Vec<f64>,
-    /// The same-run baseline: each fold's test steps given the training steps' most
-    /// frequent class (classification rate, percent) or mean value (RMSE).
+    /// The same-run baseline: each fold's test steps given the class of most training
+    /// subjects (classification rate, percent) or the training steps' mean value (RMSE).
     pub baseline: f64,
     /// Per table row: the forest's output (class probabilities, or the value as one
     /// number), `None` when not tested.
@@ -498,6 +498,9 @@ pub struct SubjectResult {
     /// The baseline's prediction for the subject (majority over its steps' folds, or
     /// the mean of their training means).
     pub baseline: f64,
+    /// The estimate's interval over the subject's steps
+    /// ([`crate::stats::SubjectEstimate::interval`]).
+    pub interval: (f64, f64),
 }
 
 /// Runs one task with one validation on the `columns` of a table.
@@ -721,13 +724,16 @@ fn subject_rate(
 }
 
 /// The fold's baseline: the squared errors of the training mean (regression) or the test
-/// steps of the training majority class; and that mean or class.
+/// steps of the training majority class; and that mean or class. The majority is the
+/// class of most training **subjects** (ties: of most training steps, then the first):
+/// counted by steps, subjects with longer recordings would decide it.
 #[allow(clippy::type_complexity)]
 fn baseline(
     regression: bool,
     train: &[usize],
     test: &[usize],
     (value_of, class_of, k): (&dyn Fn(usize) -> f64, &dyn Fn(usize) -> usize, usize),
+    subject: &[usize],
 ) -> (f64, f64) {
     if regression {
         let mean = train.iter().map(|&i| value_of(i)).sum::<f64>() / train.len() as f64;
@@ -739,8 +745,13 @@ fn baseline(
     } else {
         let mut count = vec![0usize; k];
         train.iter().for_each(|&i| count[class_of(i)] += 1);
+        let mut seen: Vec<(usize, usize)> = train.iter().map(|&i| (subject[i], class_of(i))).collect();
+        seen.sort_unstable();
+        seen.dedup();
+        let mut subjects = vec![0usize; k];
+        seen.iter().for_each(|&(_, c)| subjects[c] += 1);
         let majority = (0..k)
-            .max_by_key(|&c| (count[c], std::cmp::Reverse(c)))
+            .max_by_key(|&c| (subjects[c], count[c], std::cmp::Reverse(c)))
             .unwrap_or(0);
         (
             test.iter().filter(|&&i| class_of(i) == majority).count() as f64,
@@ -835,6 +846,7 @@ fn run(
             &train,
             &test,
             (&value_of, &class_of, k),
+            &table.subject,
         );
         baseline_sum += fold_baseline;
         for &i in &test {
@@ -977,6 +989,7 @@ pub fn levels(
                 mean_probability: e.mean_probability,
                 sd: e.sd,
                 baseline,
+                interval: e.interval,
             }
         })
         .collect();

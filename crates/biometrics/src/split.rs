@@ -75,6 +75,8 @@ pub struct Method {
     pub features: crate::FeatureSet,
     /// Subject-grouped bootstrap ([`crate::ForestParams::group_bootstrap`]).
     pub group_bootstrap: bool,
+    /// Largest tree depth (`None`: unlimited).
+    pub max_depth: Option<usize>,
 }
 
 /// The dissertation's method: the 56 features, bootstrap over steps.
@@ -82,11 +84,19 @@ pub const DISSERTATION: Method = Method {
     name: "dissertation",
     features: crate::FeatureSet::All,
     group_bootstrap: false,
+    max_depth: None,
 };
 
-/// The improved method, as chosen on the development subjects (docs/biometrics.md).
+/// The improved method, as chosen on leave-one-subject-out within the development
+/// subjects of both datasets (docs/biometrics.md, "What each change bought"): the
+/// gravity-aligned per-step features with the step time relative to the recording's
+/// ([`crate::FeatureSet::GaitStep`], 12 columns), bootstrap over steps, unlimited depth.
+/// Dropped there: the recording-level measures (mixed: better on one dataset, worse on
+/// the other), the 56 beside them (worse on both), the subject-grouped bootstrap and a
+/// depth limit of 6 (no consistent change).
 pub const GAIT: Method = Method {
     name: "gait",
-    features: crate::FeatureSet::AllGait,
+    features: crate::FeatureSet::GaitStep,
     group_bootstrap: false,
+    max_depth: None,
 };

@@ -14,6 +14,12 @@ use rand_xoshiro::Xoshiro256PlusPlus;
 /// z of the two-sided 95 % normal interval.
 pub const Z95: f64 = 1.959_963_984_540_054;
 
+/// Fewer training subjects than this and a model is said not to generalise: with 20
+/// subjects a subject-level rate's Wilson interval is still about ±20 points wide, and
+/// with the 10–13 subjects of one dataset's development split no task was above its
+/// baseline on leave-one-subject-out (docs/biometrics.md).
+pub const MIN_TRAINING_SUBJECTS: usize = 20;
+
 /// Resamples of [`bootstrap_rmse`].
 pub const BOOTSTRAP_RESAMPLES: usize = 2000;
 
@@ -82,6 +88,21 @@ pub struct SubjectEstimate {
     pub estimate: f64,
     /// Regression: the steps' standard deviation (0 for a class).
     pub sd: f64,
+    /// The estimate's 95 % interval over the subject's steps: for a class, the Wilson
+    /// interval of the share of steps whose own best class it is (percent); for a value,
+    /// the 2.5 and 97.5 percentiles of the steps' values.
+    pub interval: (f64, f64),
+}
+
+/// The `q` quantile of sorted values (nearest rank, linear between neighbours).
+fn quantile(sorted: &[f64], q: f64) -> f64 {
+    if sorted.is_empty() {
+        return f64::NAN;
+    }
+    let x = q * (sorted.len() - 1) as f64;
+    let (i, f) = (x.floor() as usize, x - x.floor());
+    let j = (i + 1).min(sorted.len() - 1);
+    sorted[i] + f * (sorted[j] - sorted[i])
 }
 
 /// Each subject's estimate from their rows: `subject[i]` of every row and, per row, its
@@ -93,14 +114,15 @@ pub fn aggregate_subjects(
     k: usize,
 ) -> Vec<SubjectEstimate> {
     let mut order: Vec<usize> = Vec::new();
-    let mut acc: Vec<(usize, Vec<f64>, Vec<f64>)> = Vec::new();
+    // Per subject: steps, summed probabilities, values, votes per class.
+    let mut acc: Vec<(usize, Vec<f64>, Vec<f64>, Vec<usize>)> = Vec::new();
     for (&s, o) in subject.iter().zip(outputs) {
         let Some(o) = o else { continue };
         let i = match order.iter().position(|&x| x == s) {
             Some(i) => i,
             None => {
                 order.push(s);
-                acc.push((0, vec![0.0; k], Vec::new()));
+                acc.push((0, vec![0.0; k], Vec::new(), vec![0; k]));
                 order.len() - 1
             }
         };
@@ -110,21 +132,24 @@ pub fn aggregate_subjects(
             e.2.push(o.first().copied().unwrap_or(f64::NAN));
         } else {
             e.1.iter_mut().zip(o).for_each(|(m, v)| *m += v);
+            e.3[crate::forest::argmax(o).min(k - 1)] += 1;
         }
     }
     order
         .into_iter()
         .zip(acc)
-        .map(|(subject, (steps, mut p, values))| {
+        .map(|(subject, (steps, mut p, mut values, votes))| {
             if k == 0 {
                 let m = values.iter().sum::<f64>() / steps as f64;
                 let sd = (values.iter().map(|v| (v - m).powi(2)).sum::<f64>() / steps as f64).sqrt();
+                values.sort_by(f64::total_cmp);
                 SubjectEstimate {
                     subject,
                     steps,
                     mean_probability: Vec::new(),
                     estimate: m,
                     sd,
+                    interval: (quantile(&values, 0.025), quantile(&values, 0.975)),
                 }
             } else {
                 p.iter_mut().for_each(|v| *v /= steps as f64);
@@ -135,6 +160,7 @@ pub fn aggregate_subjects(
                     mean_probability: p,
                     estimate: best as f64,
                     sd: 0.0,
+                    interval: wilson(votes[best], steps).unwrap_or((0.0, 100.0)),
                 }
             }
         })

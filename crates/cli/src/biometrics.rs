@@ -92,6 +92,8 @@ pub struct ForestArgs {
     pub max_bins: usize,
     /// Threads (0 = all cores).
     pub threads: usize,
+    /// Largest depth, overriding the method's.
+    pub max_depth: Option<usize>,
 }
 
 impl ForestArgs {
@@ -106,6 +108,7 @@ impl ForestArgs {
             seed: self.seed,
             threads,
             max_bins: self.max_bins,
+            max_depth: self.max_depth,
             ..ForestParams::default()
         }
     }
@@ -361,6 +364,21 @@ fn sisfall_folder(root: &Path) -> Result<Steps, Error> {
                         out.rate_hz
                     )));
                 }
+                // SisFall holds a few copies (SA01's D02 is its D01, byte for byte): a
+                // copy would count the same steps twice.
+                if let Some(twin) = out
+                    .recordings
+                    .iter()
+                    .find(|r| r.subject == subject && r.features == features)
+                {
+                    out.skipped.push(format!(
+                        "{}: the same samples as {}_{} (left out)",
+                        path.display(),
+                        twin.trial,
+                        name.subject
+                    ));
+                    continue;
+                }
                 out.recordings.push(Recorded {
                     subject,
                     trial: format!("{}_R{:02}", name.activity, name.trial),
@@ -516,6 +534,7 @@ struct RowMethod {
     features: String,
     columns: Vec<usize>,
     group_bootstrap: bool,
+    max_depth: Option<usize>,
 }
 
 /// The validation's name in the output: `10fold_steps`, `loso` or `holdout`.
@@ -552,6 +571,7 @@ fn rows_json(
                 "method": m.method,
                 "features": m.features,
                 "group_bootstrap": m.group_bootstrap,
+                "max_depth": m.max_depth,
                 "validation": validation_label(e.validation),
                 "level": l.level.name(),
                 "classes": classes,
@@ -587,12 +607,12 @@ fn rows_json(
                     .map(|s| {
                         let name = names.get(s.subject).cloned().unwrap_or_default();
                         if e.task.is_regression() {
-                            json!({"subject": name, "steps": s.steps, "truth": s.truth, "estimate": s.estimate, "sd": s.sd, "baseline": s.baseline})
+                            json!({"subject": name, "steps": s.steps, "truth": s.truth, "estimate": s.estimate, "sd": s.sd, "interval": [s.interval.0, s.interval.1], "baseline": s.baseline})
                         } else {
                             let k = s.estimate as usize;
                             json!({"subject": name, "steps": s.steps,
                                 "truth": classes.get(s.truth as usize), "estimate": classes.get(k),
-                                "probability": s.mean_probability.get(k), "baseline": classes.get(s.baseline as usize)})
+                                "probability": s.mean_probability.get(k), "agreement_ci95_pct": [s.interval.0, s.interval.1], "baseline": classes.get(s.baseline as usize)})
                         }
                     })
                     .collect();
@@ -659,6 +679,7 @@ fn row_methods(sel: &Selection) -> Result<Vec<RowMethod>, Error> {
         features: feature_set_name(m.features).to_owned(),
         columns: m.features.columns(),
         group_bootstrap: m.group_bootstrap,
+        max_depth: m.max_depth,
     };
     let mut out = Vec::new();
     for m in methods {
@@ -683,6 +704,7 @@ fn row_methods(sel: &Selection) -> Result<Vec<RowMethod>, Error> {
                     features: feature_set_name(set).to_owned(),
                     columns: set.columns(),
                     group_bootstrap: grouped,
+                    max_depth: None,
                 });
             }
         }
@@ -768,6 +790,7 @@ pub fn eval(
         for m in &methods {
             let params = ForestParams {
                 group_bootstrap: m.group_bootstrap,
+                max_depth: forest.max_depth.or(m.max_depth),
                 ..forest.params()
             };
             for &task in &tasks {
@@ -1046,6 +1069,7 @@ pub fn train(
     let path = paths.first().map_or(Path::new(""), PathBuf::as_path);
     let params = ForestParams {
         group_bootstrap: m.group_bootstrap,
+        max_depth: forest.max_depth.or(m.max_depth),
         ..forest.params()
     };
     let t0 = Instant::now();

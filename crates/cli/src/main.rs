@@ -143,6 +143,9 @@ struct ForestOpts {
     /// threshold; 65536 makes every split exact.
     #[arg(long, default_value_t = 256)]
     max_bins: usize,
+    /// Largest tree depth (default: unlimited, the dissertation's; a method may set one).
+    #[arg(long)]
+    max_depth: Option<usize>,
 }
 
 impl From<ForestOpts> for biometrics::ForestArgs {
@@ -153,6 +156,7 @@ impl From<ForestOpts> for biometrics::ForestArgs {
             threads: o.threads,
             fold_seed: o.fold_seed,
             max_bins: o.max_bins,
+            max_depth: o.max_depth,
         }
     }
 }

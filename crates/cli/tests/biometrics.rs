@@ -66,28 +66,45 @@ fn eval_rows_are_complete_and_consistent() {
             "all,acc",
             "--trees",
             "60",
+            "--method",
+            "dissertation",
             "--json",
         ],
     ));
     let rows = j["rows"].as_array().unwrap();
-    assert_eq!(rows.len(), 4 * 2 * 2);
+    // Three tasks × two feature sets × two validations × two levels, and height_female
+    // skipped once per feature set and validation.
+    assert_eq!(rows.len(), 3 * 2 * 2 * 2 + 2 * 2);
     for r in rows {
         for k in [
             "task",
             "sensor",
             "features",
+            "method",
             "validation",
+            "level",
             "class_rate_pct",
-            "sensitivity_pct",
-            "specificity_pct",
-            "ppv_pct",
-            "confusion",
+            "ci95_pct",
+            "baseline_class_rate_pct",
+            "n_subjects",
             "rmse",
         ] {
             assert!(r.get(k).is_some(), "{k} missing in {r}");
         }
         if r["skipped"].is_string() {
             continue;
+        }
+        assert_eq!(r["method"], "dissertation");
+        assert!(["10fold_steps", "loso"].contains(&r["validation"].as_str().unwrap()));
+        if r["level"] == "subject" {
+            let subjects = r["subjects"].as_array().unwrap();
+            assert_eq!(subjects.len() as u64, r["n_subjects"].as_u64().unwrap());
+            assert_eq!(r["n"], r["n_subjects"]);
+            continue;
+        }
+        assert_eq!(r["level"], "step");
+        for k in ["sensitivity_pct", "specificity_pct", "ppv_pct", "confusion"] {
+            assert!(r.get(k).is_some(), "{k} missing in {r}");
         }
         let n = r["n_rows"].as_u64().unwrap();
         if r["task"] == "height_cm" {
@@ -113,22 +130,33 @@ fn eval_rows_are_complete_and_consistent() {
     }
     let find = |task: &str, v: &str| {
         rows.iter()
-            .find(|r| r["task"] == task && r["validation"] == v && r["features"] == "all")
+            .find(|r| {
+                r["task"] == task
+                    && r["validation"] == v
+                    && r["features"] == "all"
+                    && (r["level"] == "step" || r["level"].is_null())
+            })
             .unwrap()
     };
     // Steps of the same subjects in training and test: gender is easy.
-    let g = find("gender", "10fold");
+    let g = find("gender", "10fold_steps");
     assert!(g["class_rate_pct"].as_f64().unwrap() > 90.0, "{g}");
     assert!(g["chi2_p"].as_f64().unwrap() < 1e-6, "{g}");
     // Subject 10 has no height: its steps are left out of the height tasks.
-    assert!(find("height", "10fold")["excluded_rows"].as_u64().unwrap() > 0);
+    assert!(find("height", "10fold_steps")["excluded_rows"].as_u64().unwrap() > 0);
     // Three women, two of them 171–179 cm and one without a height: one class → skipped.
-    let hf = find("height_female", "10fold");
+    let hf = find("height_female", "10fold_steps");
     assert!(
         hf["skipped"].as_str().unwrap().contains("one class"),
         "{hf}"
     );
-    assert!(find("gender", "subject")["n_subjects"].as_u64().unwrap() == 10);
+    assert!(find("gender", "loso")["n_subjects"].as_u64().unwrap() == 10);
+    // The subject level of 10-fold: every subject's steps are tested, each subject once.
+    let sub = rows
+        .iter()
+        .find(|r| r["task"] == "gender" && r["level"] == "subject" && r["features"] == "all")
+        .unwrap();
+    assert_eq!(sub["n_subjects"], 10);
 }
 
 #[test]
@@ -144,7 +172,8 @@ fn features_export_holds_every_step_and_fold() {
     let csv = std::fs::read_to_string(dir.join("steps.csv")).unwrap();
     let mut lines = csv.lines();
     let header: Vec<&str> = lines.next().unwrap().split(',').collect();
-    assert_eq!(header.len(), 8 + 56 + 9);
+    assert_eq!(header.len(), 8 + 56 + 10 + 21);
+    assert_eq!(header[8 + 56 + 10], "vert_std");
     assert_eq!(header[8], "step_length_frames");
     let fold = header.iter().position(|h| *h == "fold_gender").unwrap();
     let mut sensors = std::collections::BTreeMap::new();
@@ -236,6 +265,8 @@ fn holdout_eval(train: &Path, test: &Path, tasks: &str, trees: &str) -> Value {
             "all",
             "--trees",
             trees,
+            "--method",
+            "dissertation",
             "--json",
         ],
     ))
@@ -250,10 +281,14 @@ fn holdout_trains_on_one_folder_and_tests_on_the_other() {
     // No participants.csv in either: demographics come from the trials' JSON labels.
     let j = holdout_eval(&a, &b, "gender,age", "40");
     let rows = j["rows"].as_array().unwrap();
-    assert_eq!(rows.len(), 2);
+    assert_eq!(rows.len(), 2 * 2);
     assert_eq!(j["test_subjects"], 3);
     for r in rows {
         assert_eq!(r["validation"], "holdout");
+        if r["level"] == "subject" {
+            assert_eq!(r["n_subjects"], 3);
+            continue;
+        }
         let n = r["n_rows"].as_u64().unwrap();
         let c = confusion_sum(r);
         assert_eq!(c, n);
@@ -318,4 +353,122 @@ fn bad_input_gets_a_clear_error() {
     fewimu_testdata::assert_fails_with(&out, &["still.txt", "constant"]);
     let out = fewimu(&voisard_args("eval", &v, &["--task", "weight"]));
     assert!(String::from_utf8_lossy(&out.stderr).contains("--task weight: expected one of"));
+}
+
+fn sisfall() -> Option<PathBuf> {
+    fewimu_testdata::unpacked("sisfall_gait", "sisfall_gait")
+}
+
+/// A SisFall folder with `subjects`' walking-slowly recordings (D01) and the
+/// participants table: a small real sample for CI.
+fn sisfall_sample(from: &Path, name: &str, subjects: &[&str]) -> PathBuf {
+    let dir = scratch(name);
+    std::fs::copy(from.join("participants.csv"), dir.join("participants.csv")).unwrap();
+    for s in subjects {
+        std::fs::create_dir_all(dir.join(s)).unwrap();
+        let f = format!("D01_{s}_R01.txt");
+        std::fs::copy(from.join(s).join(&f), dir.join(s).join(&f)).unwrap();
+    }
+    dir
+}
+
+#[test]
+fn sisfall_sample_rows_carry_every_key_at_both_levels() {
+    let Some(s) = sisfall() else { return };
+    // Two folders combined: young adults in one, over-60s in the other.
+    let young = sisfall_sample(&s, "sis-young", &["SA01", "SA02", "SA07"]);
+    let old = sisfall_sample(&s, "sis-old", &["SE01", "SE03", "SE06"]);
+    let j = ok_json(&[
+        "biometrics",
+        "eval",
+        "--dataset",
+        "sisfall",
+        young.to_str().unwrap(),
+        old.to_str().unwrap(),
+        "--task",
+        "gender,age_group,height_cm",
+        "--validation",
+        "loso,10fold",
+        "--trees",
+        "20",
+        "--json",
+    ]);
+    assert_eq!(j["dataset"], "sisfall");
+    assert_eq!(j["subjects"], 6);
+    let rows = j["rows"].as_array().unwrap();
+    // 3 tasks × 2 validations × 2 levels × 2 methods (dissertation all, acc, gyr; gait).
+    assert_eq!(rows.len(), 3 * 2 * 2 * 4);
+    for r in rows {
+        assert!(r["skipped"].is_null(), "{r}");
+        for k in [
+            "level",
+            "validation",
+            "class_rate_pct",
+            "ci95_pct",
+            "baseline_class_rate_pct",
+            "rmse",
+            "n_subjects",
+            "method",
+        ] {
+            assert!(r.get(k).is_some(), "{k} missing in {r}");
+        }
+        assert_eq!(r["sensor"], "waist");
+        assert_eq!(r["n_subjects"], 6, "{r}");
+        let regression = r["task"] == "height_cm";
+        if regression {
+            let (rmse, base) = (r["rmse"].as_f64().unwrap(), r["baseline_rmse"].as_f64().unwrap());
+            assert!(rmse > 0.0 && base > 0.0, "{r}");
+            let ci = r["rmse_ci95"].as_array().unwrap();
+            assert!(ci[0].as_f64().unwrap() <= rmse && rmse <= ci[1].as_f64().unwrap(), "{r}");
+        } else {
+            let rate = r["class_rate_pct"].as_f64().unwrap();
+            let ci = r["ci95_pct"].as_array().unwrap();
+            let (lo, hi) = (ci[0].as_f64().unwrap(), ci[1].as_f64().unwrap());
+            assert!(lo <= rate && rate <= hi, "{r}");
+            if r["level"] == "subject" {
+                // Six subjects: a wide interval.
+                assert!(hi - lo > 30.0, "{r}");
+            }
+        }
+    }
+    // Young vs over-60 on the subject level: every subject estimated once, with its truth.
+    let ag = rows
+        .iter()
+        .find(|r| {
+            r["task"] == "age_group" && r["level"] == "subject" && r["validation"] == "loso"
+        })
+        .unwrap();
+    let subjects = ag["subjects"].as_array().unwrap();
+    assert_eq!(subjects.len(), 6);
+    for s in subjects {
+        let young = s["subject"].as_str().unwrap().starts_with("SA");
+        assert_eq!(s["truth"], if young { "<60 y" } else { "≥60 y" }, "{s}");
+    }
+    // A subject in both folders is refused.
+    let twice = sisfall_sample(&s, "sis-twice", &["SA01"]);
+    let out = fewimu(&[
+        "biometrics",
+        "eval",
+        "--dataset",
+        "sisfall",
+        young.to_str().unwrap(),
+        twice.to_str().unwrap(),
+    ]);
+    fewimu_testdata::assert_fails_with(&out, &["SA01", "also in"]);
+}
+
+#[test]
+fn sisfall_bad_input_names_the_file() {
+    let dir = scratch("sis-bad");
+    // No participants table.
+    let out = fewimu(&["biometrics", "eval", "--dataset", "sisfall", dir.to_str().unwrap()]);
+    fewimu_testdata::assert_fails_with(&out, &["participants.csv"]);
+    std::fs::write(dir.join("participants.csv"), "subject,gender\nSA01,X\n").unwrap();
+    let out = fewimu(&["biometrics", "eval", "--dataset", "sisfall", dir.to_str().unwrap()]);
+    fewimu_testdata::assert_fails_with(&out, &["participants.csv", "line 2"]);
+    std::fs::write(dir.join("participants.csv"), "subject,gender\nSA01,F\n").unwrap();
+    std::fs::create_dir_all(dir.join("SA01")).unwrap();
+    std::fs::write(dir.join("SA01/D01_SA01_R01.txt"), "1,2,3\n").unwrap();
+    let out = fewimu(&["biometrics", "eval", "--dataset", "sisfall", dir.to_str().unwrap()]);
+    fewimu_testdata::assert_fails_with(&out, &["D01_SA01_R01.txt"]);
 }

@@ -17,6 +17,9 @@ use crate::js_error;
 use fewimu_biometrics::model::{
     feature_set_name, female_probability, parse_feature_set, MODEL_TASKS,
 };
+use fewimu_biometrics::features::column_name;
+use fewimu_biometrics::gait::GAIT_FEATURES;
+use fewimu_biometrics::stats::MIN_TRAINING_SUBJECTS;
 use fewimu_biometrics::{
     evaluate, step_features as crate_step_features, Demographics, FeatureSet, ForestParams, Gender,
     Model, Recording, SegmentParams, Segmentation, StepTable, Task, Validation, FEATURE_NAMES,
@@ -57,7 +60,9 @@ fn feature_set(function: &str, name: Option<String>) -> Result<FeatureSet, JsErr
     parse_feature_set(&name).ok_or_else(|| {
         js_error(
             function,
-            format!("featureSet must be 'all', 'acc' or 'gyr', got '{name}'"),
+            format!(
+                "featureSet must be 'all', 'acc', 'gyr', 'gait', 'gait-step' or 'all+gait', got '{name}'"
+            ),
         )
     })
 }
@@ -140,7 +145,12 @@ export interface BiometricsEvaluation {
   testRows: number; excludedRows: number; subjects: number; skippedFolds: string[];
   confusion: number[][] | null; classRatePct: number | null; sensitivityPct: number | null; specificityPct: number | null; ppvPct: number | null; chi2P: number | null; subjectRatePct: number | null;
   rmse: { group: string; steps: number; rmse: number }[]; featureNames: string[]; importancePct: Float64Array; predictions: Float64Array;
+  groupBootstrap: boolean; levels: BiometricsLevel[]; perSubject: SubjectEstimate[]; trainingSubjects: number; minTrainingSubjects: number;
 }
+/** The figures of one level: `step` (every test step) or `subject` (each test subject from all their steps); intervals are 95 % (Wilson for rates, subject bootstrap for RMSE). */
+export interface BiometricsLevel { level: 'step' | 'subject'; n: number; nSubjects: number; classRatePct: number | null; ci95Pct: [number, number] | null; baselineClassRatePct: number | null; rmse: number | null; rmseCi95: [number, number] | null; mae: number | null; baselineRmse: number | null }
+/** One test subject's estimate from all their steps: a class name (with its mean probability and the Wilson interval of its step agreement, %, as low/high) or a value (with the 2.5–97.5 percentiles of the steps' values). */
+export interface SubjectEstimate { subject: number; steps: number; truth: string | number | null; estimate: string | number | null; right: boolean; probability: number | null; low: number; high: number; baseline: string | number | null }
 "#;
 
 /// Steps of a walking recording (§4.2.6): `rateHz` 10–2000, interleaved x, y, z
@@ -206,6 +216,55 @@ pub fn step_features(
         ));
     }
     crate_step_features(&rec, &pairs).map_err(|e| js_error(F, e))
+}
+
+/// The gait features of each step (issue 22, `fewimu_biometrics::gait`): the same
+/// arguments as `stepFeatures` and the segmentation's `stepPeriodS`; `steps × 21`, in the
+/// order of `gaitFeatureNames()` (gravity-aligned per step, the step time relative to the
+/// recording's, recording-level cadence, regularity, symmetry and harmonic ratio).
+#[wasm_bindgen(js_name = gaitFeatures)]
+pub fn gait_features(
+    #[wasm_bindgen(js_name = rateHz)] rate_hz: f64,
+    #[wasm_bindgen(js_name = accXyzMps2)] acc_xyz_mps2: &[f32],
+    #[wasm_bindgen(js_name = gyrXyzRadps)] gyr_xyz_radps: &[f32],
+    steps: &[u32],
+    #[wasm_bindgen(js_name = stepPeriodS)] step_period_s: f64,
+) -> Result<Vec<f64>, JsError> {
+    const F: &str = "gaitFeatures";
+    if steps.len() % 2 != 0 {
+        return Err(js_error(
+            F,
+            format!("steps holds {} numbers: [start, end) pairs are needed", steps.len()),
+        ));
+    }
+    if !(step_period_s.is_finite() && step_period_s > 0.0) {
+        return Err(js_error(
+            F,
+            format!("stepPeriodS = {step_period_s} is not a positive period"),
+        ));
+    }
+    let rec = recording(F, rate_hz, acc_xyz_mps2, gyr_xyz_radps)?;
+    let pairs: Vec<(usize, usize)> = steps
+        .chunks_exact(2)
+        .map(|p| (p[0] as usize, p[1] as usize))
+        .collect();
+    fewimu_biometrics::gait::gait_features(&rec, &pairs, step_period_s).map_err(|e| js_error(F, e))
+}
+
+/// The names of `gaitFeatures`' columns.
+#[wasm_bindgen(js_name = gaitFeatureNames)]
+pub fn gait_feature_names() -> Vec<String> {
+    fewimu_biometrics::gait::gait_names()
+        .iter()
+        .map(|n| (*n).to_owned())
+        .collect()
+}
+
+/// Fewer training subjects than this and a model is said not to generalise to people it
+/// has not seen (`fewimu_biometrics::stats::MIN_TRAINING_SUBJECTS`).
+#[wasm_bindgen(js_name = biometricsMinSubjects)]
+pub fn biometrics_min_subjects() -> usize {
+    MIN_TRAINING_SUBJECTS
 }
 
 /// The 56 feature names in column order: `step_length_frames`, `step_duration_s`, then
@@ -327,9 +386,15 @@ impl JsTable {
         JsTable(StepTable::default())
     }
 
-    /// A table from flat arrays: `features` (`rows × 56`) and each row's subject.
+    /// A table from flat arrays: `features` (`rows × 56`), each row's subject, and
+    /// optionally the rows' gait features (`rows × 21`, as `gaitFeatures` gives them),
+    /// which the `gait`, `gait-step` and `all+gait` feature sets need.
     #[wasm_bindgen(js_name = fromArrays)]
-    pub fn from_arrays(features: Vec<f64>, subject: &[u32]) -> Result<JsTable, JsError> {
+    pub fn from_arrays(
+        features: Vec<f64>,
+        subject: &[u32],
+        gait: Option<Vec<f64>>,
+    ) -> Result<JsTable, JsError> {
         const F: &str = "BiometricsTable.fromArrays";
         let rows = whole_rows(F, &features)?;
         if rows != subject.len() {
@@ -338,10 +403,20 @@ impl JsTable {
                 format!("{rows} feature rows but {} subject numbers", subject.len()),
             ));
         }
+        let gait = gait.unwrap_or_default();
+        if !gait.is_empty() && gait.len() != rows * GAIT_FEATURES {
+            return Err(js_error(
+                F,
+                format!(
+                    "{} gait values for {rows} rows: {GAIT_FEATURES} per row are needed",
+                    gait.len()
+                ),
+            ));
+        }
         Ok(JsTable(StepTable {
             features,
             subject: subject.iter().map(|&s| s as usize).collect(),
-            gait: Vec::new(),
+            gait,
         }))
     }
 
@@ -478,6 +553,7 @@ pub fn evaluate_biometrics(
     #[wasm_bindgen(js_name = featureSet)] feature_set_name_js: Option<String>,
     trees: Option<usize>,
     seed: Option<u32>,
+    #[wasm_bindgen(js_name = groupBootstrap)] group_bootstrap: Option<bool>,
 ) -> Result<JsValue, JsError> {
     const F: &str = "evaluateBiometrics";
     let task_v = Task::parse(task).ok_or_else(|| {
@@ -487,14 +563,24 @@ pub fn evaluate_biometrics(
             format!("task must be one of {}, got '{task}'", names.join(", ")),
         )
     })?;
-    let validation_v = Validation::parse(validation).ok_or_else(|| {
+    let validation_v = match validation {
+        "10fold_steps" => Some(Validation::TenFold),
+        "loso" => Some(Validation::Subject),
+        v => Validation::parse(v),
+    }
+    .ok_or_else(|| {
         js_error(
             F,
-            format!("validation must be '10fold' or 'subject', got '{validation}'"),
+            format!(
+                "validation must be '10fold' ('10fold_steps') or 'subject' ('loso'), got '{validation}'"
+            ),
         )
     })?;
     let set = feature_set(F, feature_set_name_js)?;
-    let params = forest_params(F, trees, seed)?;
+    let params = ForestParams {
+        group_bootstrap: group_bootstrap.unwrap_or(false),
+        ..forest_params(F, trees, seed)?
+    };
     let demo = demographics(F, &table.0, gender, height_cm, age_years)?;
     if table.0.rows() == 0 {
         return Err(js_error(F, "the table has no steps"));
@@ -502,7 +588,62 @@ pub fn evaluate_biometrics(
     let columns = set.columns();
     let e = evaluate(&table.0, &demo, &columns, task_v, validation_v, &params)
         .map_err(|e| js_error(F, e))?;
-    let names: Vec<&str> = columns.iter().map(|&c| FEATURE_NAMES[c].as_str()).collect();
+    let names: Vec<String> = columns.iter().map(|&c| column_name(c)).collect();
+    let levels: Array = e
+        .levels
+        .iter()
+        .map(|l| {
+            let pair = |p: Option<(f64, f64)>| {
+                p.map_or(JsValue::NULL, |(a, b)| {
+                    [a, b].iter().map(|&x| JsValue::from(x)).collect::<Array>().into()
+                })
+            };
+            object(&[
+                ("level", l.level.name().into()),
+                ("n", (l.n as f64).into()),
+                ("nSubjects", (l.n_subjects as f64).into()),
+                ("classRatePct", opt(l.class_rate_pct)),
+                ("ci95Pct", pair(l.class_rate_ci95_pct)),
+                ("baselineClassRatePct", opt(l.baseline_class_rate_pct)),
+                ("rmse", opt(l.rmse)),
+                ("rmseCi95", pair(l.rmse_ci95)),
+                ("mae", opt(l.mae)),
+                ("baselineRmse", opt(l.baseline_rmse)),
+            ])
+        })
+        .collect();
+    let classes = task_v.classes();
+    let per_subject: Array = e
+        .per_subject
+        .iter()
+        .map(|s| {
+            let name = |c: f64| {
+                classes
+                    .get(c as usize)
+                    .map_or(JsValue::NULL, |n| JsValue::from_str(n))
+            };
+            let regression = task_v.is_regression();
+            object(&[
+                ("subject", (s.subject as f64).into()),
+                ("steps", (s.steps as f64).into()),
+                ("truth", if regression { s.truth.into() } else { name(s.truth) }),
+                ("estimate", if regression { s.estimate.into() } else { name(s.estimate) }),
+                ("right", (!regression && s.estimate == s.truth).into()),
+                (
+                    "probability",
+                    opt(s.mean_probability.get(s.estimate as usize).copied()),
+                ),
+                ("low", s.interval.0.into()),
+                ("high", s.interval.1.into()),
+                ("baseline", if regression { s.baseline.into() } else { name(s.baseline) }),
+            ])
+        })
+        .collect();
+    // The fewest subjects any fold trained on: all but one for leave-one-out.
+    let training_subjects = match validation_v {
+        Validation::Subject => e.subjects.saturating_sub(1),
+        _ => e.subjects,
+    };
     let predictions: Vec<f64> = e
         .predictions
         .iter()
@@ -553,6 +694,11 @@ pub fn evaluate_biometrics(
         ("featureNames", strings(&names)),
         ("importancePct", f64s(&e.importance_pct)),
         ("predictions", f64s(&predictions)),
+        ("groupBootstrap", params.group_bootstrap.into()),
+        ("levels", levels.into()),
+        ("perSubject", per_subject.into()),
+        ("trainingSubjects", (training_subjects as f64).into()),
+        ("minTrainingSubjects", (MIN_TRAINING_SUBJECTS as f64).into()),
     ]))
 }
 
@@ -643,7 +789,7 @@ impl JsModel {
             .feature_set
             .columns()
             .iter()
-            .map(|&c| FEATURE_NAMES[c].clone())
+            .map(|&c| column_name(c))
             .collect()
     }
 
@@ -740,8 +886,15 @@ impl JsModel {
         let seg = fewimu_biometrics::segment_steps(&rec, &self.0.segment_params())
             .map_err(|e| js_error(F, e))?;
         let features = crate_step_features(&rec, &seg.steps).map_err(|e| js_error(F, e))?;
+        let gait = fewimu_biometrics::gait::gait_features(&rec, &seg.steps, seg.step_period_s)
+            .map_err(|e| js_error(F, e))?;
+        let rows: Vec<f64> = features
+            .chunks_exact(FEATURES)
+            .zip(gait.chunks_exact(GAIT_FEATURES))
+            .flat_map(|(a, b)| a.iter().chain(b).copied())
+            .collect();
         let mut fields = segmentation_object(&rec, &seg);
-        fields.extend(self.prediction(F, &features, rate_hz)?);
+        fields.extend(self.prediction(F, &rows, rate_hz, true)?);
         Ok(object(&fields))
     }
 
@@ -756,19 +909,23 @@ impl JsModel {
     ) -> Result<JsValue, JsError> {
         const F: &str = "BiometricsModel.predictFeatures";
         whole_rows(F, features)?;
-        Ok(object(&self.prediction(F, features, rate_hz)?))
+        Ok(object(&self.prediction(F, features, rate_hz, false)?))
     }
 
+    /// `rows`: whole rows of the 56 and the gait features when `full`, else the 56.
     fn prediction(
         &self,
         function: &str,
-        features: &[f64],
+        rows: &[f64],
         rate_hz: f64,
+        full: bool,
     ) -> Result<Vec<(&'static str, JsValue)>, JsError> {
-        let p = self
-            .0
-            .predict(features, rate_hz)
-            .map_err(|e| js_error(function, e))?;
+        let p = if full {
+            self.0.predict_rows(rows, rate_hz)
+        } else {
+            self.0.predict(rows, rate_hz)
+        }
+        .map_err(|e| js_error(function, e))?;
         let steps = p.steps;
         let per_step = js_sys::Object::new();
         let aggregate = js_sys::Object::new();

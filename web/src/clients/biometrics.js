@@ -11,7 +11,7 @@
 
 /** A sensor placement: `lb` (lower back), `lf`, `rf` (feet), or another the core names. @typedef {'lb' | 'lf' | 'rf' | string} Placement */
 
-/** @typedef {'all' | 'acc' | 'gyr'} FeatureSet */
+/** The dissertation's sets (`all`, `acc`, `gyr`) and issue 22's gait sets. @typedef {'all' | 'acc' | 'gyr' | 'gait' | 'gait-step' | 'all+gait'} FeatureSet */
 
 /** @typedef {{name: string, classes: string[], regression: boolean, unit: string | null}} BiometricsTask */
 
@@ -136,10 +136,42 @@
  * @property {Placement} [placement]
  * @property {number} [rateHz]
  * @property {string} [task]  a task's name ('gender')
- * @property {'10fold' | 'subject'} [validation]
+ * @property {'10fold' | 'subject' | '10fold_steps' | 'loso'} [validation]
  * @property {FeatureSet} [featureSet]
  * @property {number} [trees]
  * @property {number} [seed]
+ * @property {boolean} [groupBootstrap]  each tree's bootstrap draws subjects, not steps
+ */
+
+/**
+ * The figures of one level: every test step, or each test subject from all their steps.
+ * Intervals are 95 %: Wilson for rates, a subject bootstrap for the RMSE.
+ * @typedef {object} EvaluationLevel
+ * @property {'step' | 'subject'} level
+ * @property {number} n  steps or subjects counted
+ * @property {number} nSubjects
+ * @property {number | null} classRatePct
+ * @property {[number, number] | null} ci95Pct
+ * @property {number | null} baselineClassRatePct  the training majority's, in each fold
+ * @property {number | null} rmse
+ * @property {[number, number] | null} rmseCi95
+ * @property {number | null} mae
+ * @property {number | null} baselineRmse  the training mean's
+ */
+
+/**
+ * One test subject's estimate from all their steps.
+ * @typedef {object} SubjectEstimate
+ * @property {number} subject  index into the set's actors
+ * @property {string} name  the actor's name
+ * @property {number} steps
+ * @property {string | number | null} truth  a class name or the value
+ * @property {string | number | null} estimate
+ * @property {boolean} right
+ * @property {number | null} probability  the estimate's mean probability
+ * @property {number} low  a class: Wilson 95 % interval of its step agreement (%); a value: 2.5th percentile of the steps' values
+ * @property {number} high
+ * @property {string | number | null} baseline
  */
 
 /**
@@ -165,6 +197,11 @@
  * @property {{group: string, steps: number, rmse: number}[]} rmse
  * @property {string[]} featureNames
  * @property {Float64Array} importancePct
+ * @property {boolean} groupBootstrap
+ * @property {EvaluationLevel[]} levels
+ * @property {SubjectEstimate[]} perSubject
+ * @property {number} trainingSubjects  the fewest subjects a fold trained on
+ * @property {number} minTrainingSubjects  fewer than this: the estimate does not carry over to new people
  * @property {Placement} placement
  * @property {number} rateHz
  * @property {number} steps

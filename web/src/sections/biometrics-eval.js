@@ -4,6 +4,7 @@
 import { h, card } from './ui.js';
 import { BiometricsClient } from '../clients/biometrics.js';
 import { PLACEMENTS, FEATURE_SETS, pct } from './biometrics-names.js';
+import { subjectsPanel, validationText } from './biometrics-subjects.js';
 
 const TOP_FEATURES = 15;
 const SUPERSCRIPT = { '-': '⁻', 0: '⁰', 1: '¹', 2: '²', 3: '³', 4: '⁴', 5: '⁵', 6: '⁶', 7: '⁷', 8: '⁸', 9: '⁹' };
@@ -26,7 +27,8 @@ export function mountEvaluation(st, bridge) {
   const evPlacement = h('select', { id: 'bm-ev-placement', 'aria-label': 'evaluation sensor placement' }, ...Object.entries(PLACEMENTS).map(([k, v]) => h('option', { value: k }, v)));
   const evTask = h('select', { id: 'bm-ev-task', 'aria-label': 'task' }, h('option', { value: 'gender' }, 'gender'));
   const evValidation = h('select', { id: 'bm-ev-validation', 'aria-label': 'validation' },
-    h('option', { value: '10fold' }, 'stratified 10-fold over steps'), h('option', { value: 'subject' }, 'leave one subject out'));
+    h('option', { value: 'subject' }, 'leave one subject out (new people)'), h('option', { value: '10fold' }, 'stratified 10-fold over steps (same people)'));
+  const evGrouped = h('input', { type: 'checkbox', id: 'bm-ev-grouped', 'aria-label': 'bootstrap by subject' });
   const evFeatures = h('select', { id: 'bm-ev-features', 'aria-label': 'evaluation feature set' }, ...Object.entries(FEATURE_SETS).map(([k, v]) => h('option', { value: k }, v)));
   const evTrees = h('input', { type: 'number', id: 'bm-ev-trees', min: 1, max: 5000, step: 1, value: 400, 'aria-label': 'evaluation trees' });
   const evRun = h('button', { type: 'button', class: 'primary', id: 'bm-ev-run' }, 'Evaluate');
@@ -36,8 +38,9 @@ export function mountEvaluation(st, bridge) {
   const evConfusion = h('div', { class: 'bm-confusion', id: 'bm-confusion' });
   const evRmse = h('div', { class: 'bm-rmse', id: 'bm-rmse' });
   const evImportance = h('div', { class: 'bm-importance', id: 'bm-importance' });
+  const evSubjects = h('div', { id: 'bm-ev-subjects' });
   const evResults = h('div', { class: 'bm-ev-results', id: 'bm-ev-results', hidden: true },
-    evMetrics, h('div', { class: 'bm-ev-grid' }, h('div', {}, evConfusion, evRmse), evImportance));
+    evSubjects, evMetrics, h('div', { class: 'bm-ev-grid' }, h('div', {}, evConfusion, evRmse), evImportance));
   const evPanel = h('section', { class: 'bm-eval', id: 'bm-eval', 'aria-label': 'evaluation' },
     h('h3', {}, 'Evaluation on the database’s subjects'),
     h('div', { class: 'bm-ev-controls' },
@@ -46,18 +49,20 @@ export function mountEvaluation(st, bridge) {
       h('label', { class: 'field' }, h('span', { class: 'hint' }, 'Validation'), evValidation),
       h('label', { class: 'field' }, h('span', { class: 'hint' }, 'Features'), evFeatures),
       h('label', { class: 'field' }, h('span', { class: 'hint' }, 'Trees'), evTrees),
+      h('label', { class: 'field' }, h('span', { class: 'hint' }, 'Bootstrap by subject'), evGrouped),
       evRun),
     evFacts, evError, evResults);
 
   function showEvaluation(e) {
     const k = e.classNames.length;
     const facts = [
-      `${e.task} · ${e.validation === 'subject' ? 'leave one subject out' : 'stratified 10-fold'} · ${FEATURE_SETS[e.featureSet]} · ${e.trees} trees`,
+      `${e.task} · ${validationText(e.validation)} · ${FEATURE_SETS[e.featureSet] ?? e.featureSet} · ${e.trees} trees`,
       `${PLACEMENTS[e.placement] ?? e.placement} at ${e.rateHz} Hz`,
       `${e.testRows.toLocaleString('en')} steps tested of ${e.steps.toLocaleString('en')} (${e.subjects} subjects in the task${e.excludedRows ? `; ${e.excludedRows} steps without the label left out` : ''})`,
     ];
     evFacts.replaceChildren(...facts.flatMap((p, i) => (i ? [' · ', p] : [p])));
     for (const s of e.skippedFolds) evFacts.append(h('div', { class: 'warn' }, `skipped: ${s}`));
+    evSubjects.replaceChildren(subjectsPanel(e));
     if (!e.regression) {
       evMetrics.replaceChildren(
         card('class-rate', 'class rate', pct(e.classRatePct, 1), { note: 'steps right' }),
@@ -110,7 +115,7 @@ export function mountEvaluation(st, bridge) {
     try {
       const sameRate = st.result && st.result.placement === evPlacement.value ? st.result.rateHz : undefined;
       const e = await biometrics.evaluate({
-        placement: evPlacement.value, rateHz: sameRate, task: evTask.value, validation: evValidation.value, featureSet: evFeatures.value, trees, seed: 0,
+        placement: evPlacement.value, rateHz: sameRate, task: evTask.value, validation: /** @type {'10fold' | 'subject'} */ (evValidation.value), featureSet: /** @type {import('../clients/biometrics.js').FeatureSet} */ (evFeatures.value), trees, seed: 0, groupBootstrap: evGrouped.checked,
       }, { signal: mine.controller.signal, terminateOnAbort: true, onProgress: st.onProgress });
       st.endJob(mine);
       showEvaluation(e);

@@ -24,6 +24,8 @@ import { mountEstimate } from './biometrics-estimate.js';
 /** The placement a file name suggests (`…_lb.txt`), else null. */
 /** Fewer training subjects than this and the view says the model cannot generalise
  * (subject-wise estimates need many people; the dissertation's had 26). */
+// = fewimu_biometrics::stats::MIN_TRAINING_SUBJECTS (the wasm's biometricsMinSubjects(); the
+// evaluation panel reads it from the evaluation): fewer and the view says so.
 const MIN_SUBJECTS = 20;
 
 function placementOfName(name) {

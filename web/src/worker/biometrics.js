@@ -60,7 +60,8 @@ function usualRate(list, placement) {
 
 /**
  * The steps of every labelled recording of `placement` at `rateHz`: `{placement, rateHz,
- * features: Float64Array (rows × 56), subject: Uint32Array, actors: [{id, name, gender,
+ * features: Float64Array (rows × 56), gait: Float64Array (rows × gaitWidth, the gait
+ * features), gaitWidth, subject: Uint32Array, actors: [{id, name, gender,
  * heightCm, ageYears, steps, recordings}], recordings: [{table, id, path, actorId, steps}],
  * skipped: [reason]}`. Computed once, then kept.
  */
@@ -92,6 +93,7 @@ export function trainingSet(db, fewimu, { placement, rateHz }, ctx) {
   const actorIndex = new Map();
   const recordings = [];
   const parts = [];
+  const gaitParts = [];
   const subjects = [];
   let rowsTotal = 0;
   use.forEach((s, k) => {
@@ -101,6 +103,7 @@ export function trainingSet(db, fewimu, { placement, rateHz }, ctx) {
       axes = axesOf(db, fewimu, { kind: 'db', table: s.table, id: s.id, path: s.path });
       const seg = fewimu.segmentSteps(axes.rateHz, axes.acc, axes.gyr, placement);
       const f = fewimu.stepFeatures(axes.rateHz, axes.acc, axes.gyr, seg.steps);
+      const g = fewimu.gaitFeatures(axes.rateHz, axes.acc, axes.gyr, seg.steps, seg.stepPeriodS);
       if (!actorIndex.has(s.actor.id)) {
         actorIndex.set(s.actor.id, actors.length);
         actors.push({ ...s.actor, steps: 0, recordings: 0 });
@@ -110,6 +113,7 @@ export function trainingSet(db, fewimu, { placement, rateHz }, ctx) {
       actors[index].steps += steps;
       actors[index].recordings++;
       parts.push(f);
+      gaitParts.push(g);
       subjects.push({ index, steps });
       rowsTotal += steps;
       recordings.push({ table: s.table, id: s.id, path: s.path, actorId: s.actor.id, steps });
@@ -118,15 +122,18 @@ export function trainingSet(db, fewimu, { placement, rateHz }, ctx) {
     }
   });
   if (!rowsTotal) throw new Error(`no steps were found in the ${use.length} labelled recordings: ${skipped.join('; ')}`);
+  const G = fewimu.gaitFeatureNames().length;
   const features = new Float64Array(rowsTotal * 56);
+  const gait = new Float64Array(rowsTotal * G);
   const subject = new Uint32Array(rowsTotal);
   let at = 0;
   parts.forEach((f, k) => {
     features.set(f, at * 56);
+    gait.set(gaitParts[k], at * G);
     subject.fill(subjects[k].index, at, at + subjects[k].steps);
     at += subjects[k].steps;
   });
-  const set = { placement, rateHz, features, subject, actors, recordings, skipped };
+  const set = { placement, rateHz, features, gait, gaitWidth: G, subject, actors, recordings, skipped };
   byKey.set(key, set);
   return set;
 }
@@ -143,18 +150,21 @@ function demographics(actors) {
 /** The set's rows without one actor's (leave this subject out). */
 function withoutActor(set, actorId) {
   const leave = set.actors.findIndex((a) => a.id === actorId);
-  if (leave < 0) return { features: set.features, subject: set.subject, left: null };
+  if (leave < 0) return { features: set.features, gait: set.gait, subject: set.subject, left: null };
   let n = 0;
   for (const s of set.subject) if (s !== leave) n++;
+  const G = set.gaitWidth;
   const features = new Float64Array(n * 56);
+  const gait = new Float64Array(n * G);
   const subject = new Uint32Array(n);
   let j = 0;
   set.subject.forEach((s, i) => {
     if (s === leave) return;
     features.set(set.features.subarray(i * 56, (i + 1) * 56), j * 56);
+    gait.set(set.gait.subarray(i * G, (i + 1) * G), j * G);
     subject[j++] = s;
   });
-  return { features, subject, left: set.actors[leave] };
+  return { features, gait, subject, left: set.actors[leave] };
 }
 
 // ---- the model (one at a time)
@@ -196,11 +206,11 @@ function keep(model, extra) {
 /** payload: `{placement, rateHz?, featureSet, trees, seed, leaveOut?: actorId}`. */
 export function train(db, fewimu, { placement = 'lb', rateHz, featureSet = 'all', trees = 400, seed = 0, leaveOut = null }, ctx) {
   const set = trainingSet(db, fewimu, { placement, rateHz }, ctx);
-  const { features, subject, left } = leaveOut === null ? { features: set.features, subject: set.subject, left: null } : withoutActor(set, leaveOut);
+  const { features, gait, subject, left } = leaveOut === null ? { features: set.features, gait: set.gait, subject: set.subject, left: null } : withoutActor(set, leaveOut);
   const d = demographics(set.actors);
   const subjects = new Set(subject).size;
   ctx?.progress?.({ stage: 'training', steps: subject.length, subjects, trees, featureSet });
-  const table = fewimu.BiometricsTable.fromArrays(features, subject);
+  const table = fewimu.BiometricsTable.fromArrays(features, subject, gait);
   try {
     const model = fewimu.BiometricsModel.train(table, d.gender, d.heightCm, d.ageYears, placement, featureSet, set.rateHz, trees, seed);
     const actors = set.actors.filter((a) => a.id !== left?.id).map(({ id, name, gender, heightCm, ageYears, steps }) => ({ id, name, gender, heightCm, ageYears, steps }));
@@ -353,18 +363,20 @@ export function analyse(db, fewimu, { source, modelId = null }) {
 }
 
 /**
- * payload: `{placement, rateHz?, task, validation, featureSet, trees, seed}`: one
- * evaluation on the database's training set, with the set's facts.
+ * payload: `{placement, rateHz?, task, validation, featureSet, trees, seed, groupBootstrap}`:
+ * one evaluation on the database's training set, with the set's facts, its step and
+ * subject levels and each test subject's estimate (named after the actor).
  */
-export function evaluate(db, fewimu, { placement = 'lb', rateHz, task = 'gender', validation = '10fold', featureSet = 'all', trees = 400, seed = 0 }, ctx) {
+export function evaluate(db, fewimu, { placement = 'lb', rateHz, task = 'gender', validation = '10fold', featureSet = 'all', trees = 400, seed = 0, groupBootstrap = false }, ctx) {
   const set = trainingSet(db, fewimu, { placement, rateHz }, ctx);
   const d = demographics(set.actors);
   ctx?.progress?.({ stage: 'evaluating', steps: set.subject.length, subjects: set.actors.length, trees, task, validation });
-  const table = fewimu.BiometricsTable.fromArrays(set.features, set.subject);
+  const table = fewimu.BiometricsTable.fromArrays(set.features, set.subject, set.gait);
   try {
-    const e = fewimu.evaluateBiometrics(table, d.gender, d.heightCm, d.ageYears, task, validation, featureSet, trees, seed);
+    const e = fewimu.evaluateBiometrics(table, d.gender, d.heightCm, d.ageYears, task, validation, featureSet, trees, seed, groupBootstrap);
     delete e.predictions;
-    return { ...e, placement, rateHz: set.rateHz, steps: set.subject.length, actors: set.actors.length, trees, skippedRecordings: set.skipped };
+    const perSubject = e.perSubject.map((p) => ({ ...p, name: set.actors[p.subject]?.name ?? String(p.subject) }));
+    return { ...e, perSubject, placement, rateHz: set.rateHz, steps: set.subject.length, actors: set.actors.length, trees, skippedRecordings: set.skipped };
   } finally {
     table.free();
   }
