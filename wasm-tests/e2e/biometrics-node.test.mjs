@@ -121,6 +121,21 @@ test('evaluateBiometrics on the lower-back steps: the confusion matrix holds eve
       assert.ok(Math.abs(e.classRatePct - (100 * correct) / total) < 1e-9);
       assert.ok(e.chi2P === null || (e.chi2P >= 0 && e.chi2P <= 1));
       assert.equal(e.predictions.length, table.rows);
+      // Issue 22: the step and subject levels, each test subject once, and the warning's
+      // threshold (ten subjects are fewer than a model needs).
+      const [step, subject] = e.levels;
+      assert.equal(step.level, 'step');
+      assert.equal(subject.level, 'subject');
+      assert.ok(Math.abs(step.classRatePct - e.classRatePct) < 1e-9);
+      assert.equal(subject.n, 10);
+      assert.ok(subject.ci95Pct[0] <= subject.classRatePct && subject.classRatePct <= subject.ci95Pct[1]);
+      assert.equal(e.perSubject.length, 10);
+      const right = e.perSubject.filter((s) => s.right).length;
+      assert.ok(Math.abs(subject.classRatePct - (100 * right) / 10) < 1e-9);
+      assert.ok(e.perSubject.every((s) => s.low <= s.high && ['female', 'male'].includes(s.estimate)));
+      assert.equal(e.minTrainingSubjects, fewimu.biometricsMinSubjects());
+      assert.equal(e.trainingSubjects, validation === 'subject' ? 9 : 10);
+      assert.ok(e.trainingSubjects < e.minTrainingSubjects);
     }
     // Subject 10 has no height: the height task leaves its steps out and says so.
     const h = fewimu.evaluateBiometrics(table, p.gender, p.heightCm, p.ageYears, 'height', '10fold', 'acc', 40, 1);
@@ -216,4 +231,44 @@ test('bad input throws an Error that names the export and the cause', (t) => {
   const table = new fewimu.BiometricsTable();
   assert.throws(() => table.push(0, new Float64Array(57)), { message: 'BiometricsTable.push: 57 feature values are not whole rows of 56' });
   table.free();
+});
+
+test('the gait method: gaitFeatures beside the 56, a gait-step evaluation per subject', (t) => {
+  if (skip(t)) return;
+  const p = participants();
+  const names = fewimu.gaitFeatureNames();
+  assert.equal(names.length, 21);
+  const features = [];
+  const gait = [];
+  const subject = [];
+  for (const s of p.subjects) {
+    const a = axes(`${s}-1`, 'lb');
+    const seg = fewimu.segmentSteps(a.rateHz, a.acc, a.gyr);
+    const f = fewimu.stepFeatures(a.rateHz, a.acc, a.gyr, seg.steps);
+    const g = fewimu.gaitFeatures(a.rateHz, a.acc, a.gyr, seg.steps, seg.stepPeriodS);
+    assert.equal(g.length / names.length, f.length / 56);
+    assert.ok(g.every(Number.isFinite));
+    features.push(...f);
+    gait.push(...g);
+    for (let i = 0; i < f.length / 56; i++) subject.push(s - 1);
+  }
+  const table = fewimu.BiometricsTable.fromArrays(Float64Array.from(features), Uint32Array.from(subject), Float64Array.from(gait));
+  const bare = fewimu.BiometricsTable.fromArrays(Float64Array.from(features), Uint32Array.from(subject));
+  try {
+    const e = fewimu.evaluateBiometrics(table, p.gender, p.heightCm, p.ageYears, 'height_cm', 'loso', 'gait-step', 30, 1, true);
+    assert.equal(e.featureNames.length, 12);
+    assert.equal(e.featureNames[0], 'vert_std');
+    assert.equal(e.groupBootstrap, true);
+    const subjectLevel = e.levels.find((l) => l.level === 'subject');
+    assert.equal(subjectLevel.n, 9, 'subject 10 has no height');
+    assert.ok(subjectLevel.rmseCi95[0] <= subjectLevel.rmse && subjectLevel.rmse <= subjectLevel.rmseCi95[1]);
+    assert.ok(subjectLevel.baselineRmse > 0);
+    assert.throws(() => fewimu.evaluateBiometrics(bare, p.gender, p.heightCm, p.ageYears, 'gender', 'loso', 'gait', 5, 1),
+      /evaluateBiometrics: .*gait features/);
+    assert.throws(() => fewimu.BiometricsTable.fromArrays(Float64Array.from(features), Uint32Array.from(subject), new Float64Array(3)),
+      /BiometricsTable.fromArrays: 3 gait values/);
+  } finally {
+    table.free();
+    bare.free();
+  }
 });

@@ -200,6 +200,7 @@ fn evaluation_is_the_crate_evaluation() {
             Some("acc".into()),
             Some(25),
             Some(3),
+            None,
         )
         .unwrap();
         let columns = FeatureSet::Acceleration.columns();
@@ -266,6 +267,7 @@ fn evaluation_is_the_crate_evaluation() {
         "10fold",
         None,
         Some(25),
+        None,
         None,
     )
     .unwrap();
@@ -432,6 +434,7 @@ fn bad_input_names_the_export_and_the_cause() {
                 None,
                 Some(5),
                 None,
+                None,
             )
             .map(|_| ())
             .unwrap_err(),
@@ -443,11 +446,11 @@ fn bad_input_names_the_export_and_the_cause() {
     );
     assert_eq!(
         eval("shoe_size", "10fold", &[0, 1]),
-        "evaluateBiometrics: task must be one of gender, height, age, height_female, height_male, age_female, age_male, height_cm, age_years, got 'shoe_size'"
+        "evaluateBiometrics: task must be one of gender, height, age, height_female, height_male, age_female, age_male, age_group, height_cm, age_years, got 'shoe_size'"
     );
     assert_eq!(
         eval("gender", "5fold", &[0, 1]),
-        "evaluateBiometrics: validation must be '10fold' or 'subject', got '5fold'"
+        "evaluateBiometrics: validation must be '10fold' ('10fold_steps') or 'subject' ('loso'), got '5fold'"
     );
     assert_eq!(
         eval("gender", "10fold", &[0, 2]),
@@ -493,7 +496,7 @@ fn bad_input_names_the_export_and_the_cause() {
     );
     assert_eq!(
         m,
-        "BiometricsModel.train: featureSet must be 'all', 'acc' or 'gyr', got 'mag'"
+        "BiometricsModel.train: featureSet must be 'all', 'acc', 'gyr', 'gait', 'gait-step' or 'all+gait', got 'mag'"
     );
     let m = message(
         fewimu::JsModel::from_bytes(b"not a model")

@@ -28,8 +28,8 @@ use rand_xoshiro::Xoshiro256PlusPlus;
 
 use crate::error::{Error, Result};
 use crate::features::{FEATURES, ROW_WIDTH};
-use crate::gait::GAIT_FEATURES;
 use crate::forest::{argmax, ForestParams};
+use crate::gait::GAIT_FEATURES;
 use crate::tasks::{Demographics, Gender, Label, Task};
 
 /// A validation scheme.
@@ -745,7 +745,8 @@ fn baseline(
     } else {
         let mut count = vec![0usize; k];
         train.iter().for_each(|&i| count[class_of(i)] += 1);
-        let mut seen: Vec<(usize, usize)> = train.iter().map(|&i| (subject[i], class_of(i))).collect();
+        let mut seen: Vec<(usize, usize)> =
+            train.iter().map(|&i| (subject[i], class_of(i))).collect();
         seen.sort_unstable();
         seen.dedup();
         let mut subjects = vec![0usize; k];
@@ -959,7 +960,9 @@ pub fn levels(
 ) -> (Vec<LevelSummary>, Vec<SubjectResult>) {
     use crate::stats::{aggregate_subjects, bootstrap_rmse, wilson};
     let estimates = aggregate_subjects(&table.subject, outputs, k);
-    let tested: Vec<usize> = (0..table.rows()).filter(|&i| outputs[i].is_some()).collect();
+    let tested: Vec<usize> = (0..table.rows())
+        .filter(|&i| outputs[i].is_some())
+        .collect();
     let per_subject: Vec<SubjectResult> = estimates
         .into_iter()
         .map(|e| {
@@ -976,7 +979,8 @@ pub fn levels(
                 base.iter().sum::<f64>() / base.len().max(1) as f64
             } else {
                 let mut votes = vec![0usize; k];
-                base.iter().for_each(|&c| votes[(c as usize).min(k - 1)] += 1);
+                base.iter()
+                    .for_each(|&c| votes[(c as usize).min(k - 1)] += 1);
                 (0..k)
                     .max_by_key(|&c| (votes[c], std::cmp::Reverse(c)))
                     .unwrap_or(0) as f64
@@ -1051,7 +1055,8 @@ pub fn levels(
                 .collect()
         };
         let sq = by_subject(&|i| (value(i).unwrap_or(f64::NAN) - truth[i]).powi(2));
-        let base_sq = by_subject(&|i| (baseline_predictions[i].unwrap_or(f64::NAN) - truth[i]).powi(2));
+        let base_sq =
+            by_subject(&|i| (baseline_predictions[i].unwrap_or(f64::NAN) - truth[i]).powi(2));
         let abs_step = tested
             .iter()
             .map(|&i| (value(i).unwrap_or(f64::NAN) - truth[i]).abs())

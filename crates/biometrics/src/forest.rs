@@ -650,9 +650,7 @@ fn fit_forest(
             )));
         }
     }
-    let groups = groups
-        .filter(|_| params.group_bootstrap)
-        .map(Groups::new);
+    let groups = groups.filter(|_| params.group_bootstrap).map(Groups::new);
     let groups = groups.as_ref();
     if let Some((r, c)) = x
         .indexed_iter()

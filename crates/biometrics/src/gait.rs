@@ -26,7 +26,7 @@
 //! | `cadence_spm` | 60 / the median step duration, steps per minute |
 //! | `step_regularity`, `stride_regularity` | the vertical acceleration's unbiased normalised autocorrelation at the step period and at the stride (its largest peak within ±25 % of twice the step period) — Moe-Nilssen & Helbostad 2004 |
 //! | `step_symmetry` | step / stride regularity |
-//! | `harmonic_ratio_vert` | per stride (two consecutive steps), Σ amplitudes of the even harmonics / Σ of the odd ones over the first 20 harmonics of the vertical acceleration; the median over strides (Menz et al. 2003) |
+//! | `harmonic_ratio_vert` | per stride (two consecutive steps), Σ amplitudes of the even harmonics / Σ of the odd ones over the first 20 harmonics of the vertical acceleration (at most 1000); the median over strides (Menz et al. 2003) |
 //! | `rec_vert_rms`, `rec_horiz_rms`, `rec_gyr_rms` | over the recording's steps |
 //! | `rec_vert_displacement_m` | the median `vert_displacement_m` |
 //!
@@ -272,8 +272,9 @@ pub fn gait_features(
                 odd += c.norm();
             }
         }
-        if odd > 0.0 {
-            ratios.push(even / odd);
+        // A perfectly even stride has no odd harmonics: the ratio is capped at 1000.
+        if even + odd > 0.0 {
+            ratios.push(even / odd.max(1e-3 * even));
         }
     }
     let rms = |x: &[f64]| -> f64 {

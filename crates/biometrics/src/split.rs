@@ -11,14 +11,14 @@
 
 /// SisFall's development subjects.
 pub const SISFALL_DEV: [&str; 13] = [
-    "SA01", "SA08", "SA14", "SA16", "SA02", "SA06", "SA11", "SA19", "SE03", "SE08", "SE15",
-    "SE01", "SE07",
+    "SA01", "SA08", "SA14", "SA16", "SA02", "SA06", "SA11", "SA19", "SE03", "SE08", "SE15", "SE01",
+    "SE07",
 ];
 
 /// SisFall's held-out subjects.
 pub const SISFALL_TEST: [&str; 13] = [
-    "SA07", "SA12", "SA15", "SA23", "SA04", "SA10", "SA18", "SA21", "SE04", "SE10", "SE06",
-    "SE12", "SE13",
+    "SA07", "SA12", "SA15", "SA23", "SA04", "SA10", "SA18", "SA21", "SE04", "SE10", "SE06", "SE12",
+    "SE13",
 ];
 
 /// Voisard's development subjects.

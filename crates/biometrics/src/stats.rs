@@ -42,7 +42,10 @@ pub fn wilson(successes: usize, n: usize) -> Option<(f64, f64)> {
 
 /// The RMSE of groups of squared errors pooled, and its 95 % subject-bootstrap
 /// percentile interval (see the [module docs](self)); `None` without errors.
-pub fn bootstrap_rmse(squared_errors_by_subject: &[Vec<f64>], seed: u64) -> Option<(f64, f64, f64)> {
+pub fn bootstrap_rmse(
+    squared_errors_by_subject: &[Vec<f64>],
+    seed: u64,
+) -> Option<(f64, f64, f64)> {
     let groups: Vec<&Vec<f64>> = squared_errors_by_subject
         .iter()
         .filter(|g| !g.is_empty())
@@ -51,9 +54,7 @@ pub fn bootstrap_rmse(squared_errors_by_subject: &[Vec<f64>], seed: u64) -> Opti
         return None;
     }
     let sums: Vec<(f64, usize)> = groups.iter().map(|g| (g.iter().sum(), g.len())).collect();
-    let (s, n) = sums
-        .iter()
-        .fold((0.0, 0), |(a, b), &(s, n)| (a + s, b + n));
+    let (s, n) = sums.iter().fold((0.0, 0), |(a, b), &(s, n)| (a + s, b + n));
     let rmse = (s / n as f64).sqrt();
     let mut rng = Xoshiro256PlusPlus::seed_from_u64(seed);
     let k = sums.len();
@@ -115,7 +116,8 @@ pub fn aggregate_subjects(
 ) -> Vec<SubjectEstimate> {
     let mut order: Vec<usize> = Vec::new();
     // Per subject: steps, summed probabilities, values, votes per class.
-    let mut acc: Vec<(usize, Vec<f64>, Vec<f64>, Vec<usize>)> = Vec::new();
+    type Sums = (usize, Vec<f64>, Vec<f64>, Vec<usize>);
+    let mut acc: Vec<Sums> = Vec::new();
     for (&s, o) in subject.iter().zip(outputs) {
         let Some(o) = o else { continue };
         let i = match order.iter().position(|&x| x == s) {
@@ -141,7 +143,8 @@ pub fn aggregate_subjects(
         .map(|(subject, (steps, mut p, mut values, votes))| {
             if k == 0 {
                 let m = values.iter().sum::<f64>() / steps as f64;
-                let sd = (values.iter().map(|v| (v - m).powi(2)).sum::<f64>() / steps as f64).sqrt();
+                let sd =
+                    (values.iter().map(|v| (v - m).powi(2)).sum::<f64>() / steps as f64).sqrt();
                 values.sort_by(f64::total_cmp);
                 SubjectEstimate {
                     subject,

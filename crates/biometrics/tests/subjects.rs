@@ -37,7 +37,10 @@ fn wilson_matches_hand_computed_values() {
     assert!(wilson(0, 0).is_none());
     // Large n: close to the normal interval.
     let (lo, hi) = wilson(5000, 10000).unwrap();
-    assert!((lo - 49.02).abs() < 0.01 && (hi - 50.98).abs() < 0.01, "{lo} {hi}");
+    assert!(
+        (lo - 49.02).abs() < 0.01 && (hi - 50.98).abs() < 0.01,
+        "{lo} {hi}"
+    );
 }
 
 #[test]
@@ -60,18 +63,30 @@ fn subjects_are_estimated_from_all_their_steps() {
     assert_eq!((e[1].subject, e[1].steps, e[1].estimate), (2, 2, 1.0));
     assert!((e[1].mean_probability[0] - 0.45).abs() < 1e-12);
     // Regression: the mean and the standard deviation of the values.
-    let v = aggregate_subjects(&[1, 1, 1], &[Some(vec![170.0]), Some(vec![172.0]), Some(vec![177.0])], 0);
+    let v = aggregate_subjects(
+        &[1, 1, 1],
+        &[Some(vec![170.0]), Some(vec![172.0]), Some(vec![177.0])],
+        0,
+    );
     assert!((v[0].estimate - 173.0).abs() < 1e-12);
     assert!((v[0].sd - (26.0f64 / 3.0).sqrt()).abs() < 1e-12);
 }
 
 #[test]
 fn the_subject_bootstrap_brackets_the_rmse_and_is_fixed() {
-    let groups = vec![vec![1.0, 4.0], vec![9.0], vec![0.25, 0.25, 0.25], vec![16.0]];
+    let groups = vec![
+        vec![1.0, 4.0],
+        vec![9.0],
+        vec![0.25, 0.25, 0.25],
+        vec![16.0],
+    ];
     let (rmse, lo, hi) = bootstrap_rmse(&groups, 3).unwrap();
     let pooled = ((1.0 + 4.0 + 9.0 + 0.75 + 16.0) / 7.0f64).sqrt();
     assert!((rmse - pooled).abs() < 1e-12);
-    assert!(lo <= rmse && rmse <= hi && lo >= 0.5 && hi <= 4.0, "{lo} {hi}");
+    assert!(
+        lo <= rmse && rmse <= hi && lo >= 0.5 && hi <= 4.0,
+        "{lo} {hi}"
+    );
     assert_eq!(bootstrap_rmse(&groups, 3), Some((rmse, lo, hi)));
     // One subject: no spread.
     let (r, lo, hi) = bootstrap_rmse(&[vec![4.0, 4.0]], 0).unwrap();
@@ -86,7 +101,11 @@ fn synthetic(subjects: usize, steps: usize, informative: bool) -> (StepTable, Ve
     let mut t = StepTable::default();
     let mut demo = Vec::new();
     for s in 0..subjects {
-        let gender = if s % 2 == 0 { Gender::Female } else { Gender::Male };
+        let gender = if s % 2 == 0 {
+            Gender::Female
+        } else {
+            Gender::Male
+        };
         demo.push(Demographics {
             gender: Some(gender),
             height_cm: Some(160.0 + 2.0 * s as f64),
@@ -118,7 +137,10 @@ fn loso_never_trains_on_the_test_subject() {
         let test: Vec<usize> = (0..t.rows()).filter(|&i| fold[i] == Some(f)).collect();
         let train: Vec<usize> = (0..t.rows()).filter(|&i| fold[i] != Some(f)).collect();
         let test_subjects: Vec<usize> = test.iter().map(|&i| t.subject[i]).collect();
-        assert!(test_subjects.iter().all(|&s| s == test_subjects[0]), "fold {f}");
+        assert!(
+            test_subjects.iter().all(|&s| s == test_subjects[0]),
+            "fold {f}"
+        );
         assert!(
             train.iter().all(|&i| t.subject[i] != test_subjects[0]),
             "fold {f}: the test subject's steps are in training"
@@ -134,8 +156,15 @@ fn levels_count_steps_and_subjects_with_their_baselines() {
         trees: 30,
         ..ForestParams::default()
     };
-    let e = evaluate(&t, &d, &FeatureSet::All.columns(), Task::Gender, Validation::Subject, &p)
-        .unwrap();
+    let e = evaluate(
+        &t,
+        &d,
+        &FeatureSet::All.columns(),
+        Task::Gender,
+        Validation::Subject,
+        &p,
+    )
+    .unwrap();
     let step = e.levels.iter().find(|l| l.level == Level::Step).unwrap();
     let subj = e.levels.iter().find(|l| l.level == Level::Subject).unwrap();
     assert_eq!((step.n, step.n_subjects), (96, 8));
@@ -144,7 +173,11 @@ fn levels_count_steps_and_subjects_with_their_baselines() {
     let rate = e.classes.as_ref().unwrap().class_rate_pct;
     assert!((step.class_rate_pct.unwrap() - rate).abs() < 1e-9);
     // The subject level counts the per-subject estimates.
-    let right = e.per_subject.iter().filter(|s| s.estimate == s.truth).count();
+    let right = e
+        .per_subject
+        .iter()
+        .filter(|s| s.estimate == s.truth)
+        .count();
     assert!((subj.class_rate_pct.unwrap() - 100.0 * right as f64 / 8.0).abs() < 1e-9);
     assert_eq!(subj.class_rate_ci95_pct, wilson(right, 8));
     // The gender is in column 5: most subjects are right.
@@ -154,8 +187,15 @@ fn levels_count_steps_and_subjects_with_their_baselines() {
     assert_eq!(subj.baseline_class_rate_pct, Some(0.0));
     assert_eq!(step.baseline_class_rate_pct, Some(0.0));
     // A regression: RMSE with a bootstrap interval and the training-mean baseline.
-    let r = evaluate(&t, &d, &FeatureSet::AllGait.columns(), Task::HeightCm, Validation::Subject, &p)
-        .unwrap();
+    let r = evaluate(
+        &t,
+        &d,
+        &FeatureSet::AllGait.columns(),
+        Task::HeightCm,
+        Validation::Subject,
+        &p,
+    )
+    .unwrap();
     for l in &r.levels {
         let (rmse, (lo, hi)) = (l.rmse.unwrap(), l.rmse_ci95.unwrap());
         assert!(lo <= rmse && rmse <= hi, "{l:?}");
@@ -168,18 +208,28 @@ fn gait_columns_need_gait_features() {
     let (t, d) = synthetic(4, 5, true);
     let mut bare = StepTable::default();
     bare.push(0, &t.features[..5 * FEATURES]).unwrap();
-    bare.push(1, &t.features[5 * FEATURES..10 * FEATURES]).unwrap();
+    bare.push(1, &t.features[5 * FEATURES..10 * FEATURES])
+        .unwrap();
     let p = ForestParams {
         trees: 5,
         ..ForestParams::default()
     };
-    let err = evaluate(&bare, &d, &FeatureSet::Gait.columns(), Task::Gender, Validation::TenFold, &p)
-        .unwrap_err();
+    let err = evaluate(
+        &bare,
+        &d,
+        &FeatureSet::Gait.columns(),
+        Task::Gender,
+        Validation::TenFold,
+        &p,
+    )
+    .unwrap_err();
     assert!(err.to_string().contains("gait features"), "{err}");
     assert_eq!(FeatureSet::AllGait.columns().len(), ROW_WIDTH);
     assert_eq!(gait_names().len(), GAIT_FEATURES);
     // A table with gait features on some rows only is refused.
-    assert!(bare.push_gait(2, &t.features[..FEATURES], &t.gait[..GAIT_FEATURES]).is_err());
+    assert!(bare
+        .push_gait(2, &t.features[..FEATURES], &t.gait[..GAIT_FEATURES])
+        .is_err());
 }
 
 #[test]
@@ -189,21 +239,37 @@ fn the_grouped_bootstrap_draws_whole_subjects() {
     // a subject it did not draw has leaves of its drawn subjects only. Checked through
     // determinism and a difference from the row bootstrap.
     let (t, d) = synthetic(6, 10, true);
-    let x = t.matrix(&(0..t.rows()).collect::<Vec<_>>(), &FeatureSet::All.columns());
-    let y: Vec<usize> = t.subject.iter().map(|&s| d[s].gender.unwrap() as usize).collect();
+    let x = t.matrix(
+        &(0..t.rows()).collect::<Vec<_>>(),
+        &FeatureSet::All.columns(),
+    );
+    let y: Vec<usize> = t
+        .subject
+        .iter()
+        .map(|&s| d[s].gender.unwrap() as usize)
+        .collect();
     let grouped = ForestParams {
         trees: 20,
         group_bootstrap: true,
         ..ForestParams::default()
     };
-    let a = grouped.classifier().fit_grouped(x.view(), &y, Some(&t.subject)).unwrap();
-    let b = grouped.classifier().fit_grouped(x.view(), &y, Some(&t.subject)).unwrap();
+    let a = grouped
+        .classifier()
+        .fit_grouped(x.view(), &y, Some(&t.subject))
+        .unwrap();
+    let b = grouped
+        .classifier()
+        .fit_grouped(x.view(), &y, Some(&t.subject))
+        .unwrap();
     assert_eq!(a, b);
     let rows = ForestParams {
         group_bootstrap: false,
         ..grouped
     };
-    let c = rows.classifier().fit_grouped(x.view(), &y, Some(&t.subject)).unwrap();
+    let c = rows
+        .classifier()
+        .fit_grouped(x.view(), &y, Some(&t.subject))
+        .unwrap();
     assert_ne!(a, c);
     // Without the flag, groups change nothing: the same forest as linfa's fit.
     let ds = linfa::Dataset::new(x.clone(), ndarray::Array1::from(y.clone()));
@@ -244,12 +310,18 @@ fn gait_features_of_a_synthetic_walk() {
     // Vertical range ≈ 4 m/s² (smoothed a little); the displacement of a 2 m/s² cosine
     // at 2 Hz: 2 · A / ω² = 2 · 2 / (4π)² = 25 mm.
     assert!((first[col("vert_range")] - 4.0).abs() < 0.3, "{first:?}");
-    assert!((first[col("vert_displacement_m")] - 0.0253).abs() < 0.004, "{first:?}");
+    assert!(
+        (first[col("vert_displacement_m")] - 0.0253).abs() < 0.004,
+        "{first:?}"
+    );
     // The vertical harmonics are even in the stride: a large harmonic ratio.
     assert!(first[col("harmonic_ratio_vert")] > 5.0, "{first:?}");
     // Turning the unit about the vertical changes the sensor-frame axes, not the gait
     // features.
-    let turned: Vec<f32> = acc.chunks_exact(3).flat_map(|a| [0.0, a[0], a[2]]).collect();
+    let turned: Vec<f32> = acc
+        .chunks_exact(3)
+        .flat_map(|a| [0.0, a[0], a[2]])
+        .collect();
     let rec2 = Recording::new(fs, &turned, &gyr).unwrap();
     let g2 = gait_features(&rec2, &seg.steps, seg.step_period_s).unwrap();
     for (a, b) in g.iter().zip(&g2) {

@@ -9,14 +9,14 @@
 use crate::error::{read_file, Error};
 use fewimu_biometrics::eval::{evaluate_with_fold_seed, task_folds, Evaluation, Level};
 use fewimu_biometrics::features::{column_name, FEATURES, FEATURE_NAMES};
+use fewimu_biometrics::gait::gait_features;
 use fewimu_biometrics::gait::GAIT_FEATURES;
 use fewimu_biometrics::model::{feature_set_name, parse_feature_set, MODEL_TASKS};
+use fewimu_biometrics::split::{Method, Split, DISSERTATION, GAIT};
 use fewimu_biometrics::{
     segment_steps, step_features, Demographics, FeatureSet, ForestParams, Gender, Model, Recording,
     SegmentParams, StepTable, Task, Validation,
 };
-use fewimu_biometrics::gait::gait_features;
-use fewimu_biometrics::split::{Method, Split, DISSERTATION, GAIT};
 use fewimu_motiondb::datasets::{sisfall, voisard};
 use serde_json::{json, Value};
 use std::io::Write;
@@ -739,6 +739,8 @@ pub fn eval(
     }
     let validations: Vec<&str> = if holdout_run {
         vec!["holdout"]
+    } else if sel.validations.is_empty() {
+        vec!["10fold", "subject"]
     } else {
         chosen(
             &["10fold", "subject", "10fold_steps", "loso"],

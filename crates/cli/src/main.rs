@@ -804,9 +804,8 @@ impl BiometricsEvalCmd {
             .split
             .as_deref()
             .map(|s| {
-                fewimu_biometrics::split::Split::parse(s).ok_or_else(|| {
-                    Error::Usage(format!("--split {s}: expected all, dev or test"))
-                })
+                fewimu_biometrics::split::Split::parse(s)
+                    .ok_or_else(|| Error::Usage(format!("--split {s}: expected all, dev or test")))
             })
             .transpose()?;
         let candidate = self

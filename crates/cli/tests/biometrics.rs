@@ -143,7 +143,12 @@ fn eval_rows_are_complete_and_consistent() {
     assert!(g["class_rate_pct"].as_f64().unwrap() > 90.0, "{g}");
     assert!(g["chi2_p"].as_f64().unwrap() < 1e-6, "{g}");
     // Subject 10 has no height: its steps are left out of the height tasks.
-    assert!(find("height", "10fold_steps")["excluded_rows"].as_u64().unwrap() > 0);
+    assert!(
+        find("height", "10fold_steps")["excluded_rows"]
+            .as_u64()
+            .unwrap()
+            > 0
+    );
     // Three women, two of them 171–179 cm and one without a height: one class → skipped.
     let hf = find("height_female", "10fold_steps");
     assert!(
@@ -416,10 +421,16 @@ fn sisfall_sample_rows_carry_every_key_at_both_levels() {
         assert_eq!(r["n_subjects"], 6, "{r}");
         let regression = r["task"] == "height_cm";
         if regression {
-            let (rmse, base) = (r["rmse"].as_f64().unwrap(), r["baseline_rmse"].as_f64().unwrap());
+            let (rmse, base) = (
+                r["rmse"].as_f64().unwrap(),
+                r["baseline_rmse"].as_f64().unwrap(),
+            );
             assert!(rmse > 0.0 && base > 0.0, "{r}");
             let ci = r["rmse_ci95"].as_array().unwrap();
-            assert!(ci[0].as_f64().unwrap() <= rmse && rmse <= ci[1].as_f64().unwrap(), "{r}");
+            assert!(
+                ci[0].as_f64().unwrap() <= rmse && rmse <= ci[1].as_f64().unwrap(),
+                "{r}"
+            );
         } else {
             let rate = r["class_rate_pct"].as_f64().unwrap();
             let ci = r["ci95_pct"].as_array().unwrap();
@@ -434,9 +445,7 @@ fn sisfall_sample_rows_carry_every_key_at_both_levels() {
     // Young vs over-60 on the subject level: every subject estimated once, with its truth.
     let ag = rows
         .iter()
-        .find(|r| {
-            r["task"] == "age_group" && r["level"] == "subject" && r["validation"] == "loso"
-        })
+        .find(|r| r["task"] == "age_group" && r["level"] == "subject" && r["validation"] == "loso")
         .unwrap();
     let subjects = ag["subjects"].as_array().unwrap();
     assert_eq!(subjects.len(), 6);
@@ -461,14 +470,32 @@ fn sisfall_sample_rows_carry_every_key_at_both_levels() {
 fn sisfall_bad_input_names_the_file() {
     let dir = scratch("sis-bad");
     // No participants table.
-    let out = fewimu(&["biometrics", "eval", "--dataset", "sisfall", dir.to_str().unwrap()]);
+    let out = fewimu(&[
+        "biometrics",
+        "eval",
+        "--dataset",
+        "sisfall",
+        dir.to_str().unwrap(),
+    ]);
     fewimu_testdata::assert_fails_with(&out, &["participants.csv"]);
     std::fs::write(dir.join("participants.csv"), "subject,gender\nSA01,X\n").unwrap();
-    let out = fewimu(&["biometrics", "eval", "--dataset", "sisfall", dir.to_str().unwrap()]);
+    let out = fewimu(&[
+        "biometrics",
+        "eval",
+        "--dataset",
+        "sisfall",
+        dir.to_str().unwrap(),
+    ]);
     fewimu_testdata::assert_fails_with(&out, &["participants.csv", "line 2"]);
     std::fs::write(dir.join("participants.csv"), "subject,gender\nSA01,F\n").unwrap();
     std::fs::create_dir_all(dir.join("SA01")).unwrap();
     std::fs::write(dir.join("SA01/D01_SA01_R01.txt"), "1,2,3\n").unwrap();
-    let out = fewimu(&["biometrics", "eval", "--dataset", "sisfall", dir.to_str().unwrap()]);
+    let out = fewimu(&[
+        "biometrics",
+        "eval",
+        "--dataset",
+        "sisfall",
+        dir.to_str().unwrap(),
+    ]);
     fewimu_testdata::assert_fails_with(&out, &["D01_SA01_R01.txt"]);
 }

@@ -14,11 +14,11 @@ use crate::db::{SqlJsDatabase, SqlJsEngine};
 use crate::files::JsImu;
 use crate::js::object;
 use crate::js_error;
+use fewimu_biometrics::features::column_name;
+use fewimu_biometrics::gait::GAIT_FEATURES;
 use fewimu_biometrics::model::{
     feature_set_name, female_probability, parse_feature_set, MODEL_TASKS,
 };
-use fewimu_biometrics::features::column_name;
-use fewimu_biometrics::gait::GAIT_FEATURES;
 use fewimu_biometrics::stats::MIN_TRAINING_SUBJECTS;
 use fewimu_biometrics::{
     evaluate, step_features as crate_step_features, Demographics, FeatureSet, ForestParams, Gender,
@@ -234,7 +234,10 @@ pub fn gait_features(
     if steps.len() % 2 != 0 {
         return Err(js_error(
             F,
-            format!("steps holds {} numbers: [start, end) pairs are needed", steps.len()),
+            format!(
+                "steps holds {} numbers: [start, end) pairs are needed",
+                steps.len()
+            ),
         ));
     }
     if !(step_period_s.is_finite() && step_period_s > 0.0) {
@@ -595,7 +598,11 @@ pub fn evaluate_biometrics(
         .map(|l| {
             let pair = |p: Option<(f64, f64)>| {
                 p.map_or(JsValue::NULL, |(a, b)| {
-                    [a, b].iter().map(|&x| JsValue::from(x)).collect::<Array>().into()
+                    [a, b]
+                        .iter()
+                        .map(|&x| JsValue::from(x))
+                        .collect::<Array>()
+                        .into()
                 })
             };
             object(&[
@@ -626,8 +633,22 @@ pub fn evaluate_biometrics(
             object(&[
                 ("subject", (s.subject as f64).into()),
                 ("steps", (s.steps as f64).into()),
-                ("truth", if regression { s.truth.into() } else { name(s.truth) }),
-                ("estimate", if regression { s.estimate.into() } else { name(s.estimate) }),
+                (
+                    "truth",
+                    if regression {
+                        s.truth.into()
+                    } else {
+                        name(s.truth)
+                    },
+                ),
+                (
+                    "estimate",
+                    if regression {
+                        s.estimate.into()
+                    } else {
+                        name(s.estimate)
+                    },
+                ),
                 ("right", (!regression && s.estimate == s.truth).into()),
                 (
                     "probability",
@@ -635,7 +656,14 @@ pub fn evaluate_biometrics(
                 ),
                 ("low", s.interval.0.into()),
                 ("high", s.interval.1.into()),
-                ("baseline", if regression { s.baseline.into() } else { name(s.baseline) }),
+                (
+                    "baseline",
+                    if regression {
+                        s.baseline.into()
+                    } else {
+                        name(s.baseline)
+                    },
+                ),
             ])
         })
         .collect();
