@@ -34,10 +34,18 @@ pub fn wilson(successes: usize, n: usize) -> Option<(f64, f64)> {
     let centre = p + z2 / (2.0 * n);
     let half = Z95 * (p * (1.0 - p) / n + z2 / (4.0 * n * n)).sqrt();
     let d = 1.0 + z2 / n;
-    Some((
-        (100.0 * (centre - half) / d).max(0.0),
-        (100.0 * (centre + half) / d).min(100.0),
-    ))
+    // At k = 0 and k = n the bounds are exactly 0 and 100 % (rounding would miss them).
+    let lo = if k == 0.0 {
+        0.0
+    } else {
+        (100.0 * (centre - half) / d).max(0.0)
+    };
+    let hi = if k == n {
+        100.0
+    } else {
+        (100.0 * (centre + half) / d).min(100.0)
+    };
+    Some((lo, hi))
 }
 
 /// The RMSE of groups of squared errors pooled, and its 95 % subject-bootstrap

@@ -35,6 +35,8 @@ fn wilson_matches_hand_computed_values() {
     let (lo0, hi0) = wilson(0, 13).unwrap();
     assert!((lo13 - (100.0 - hi0)).abs() < 1e-9 && (hi13 - (100.0 - lo0)).abs() < 1e-9);
     assert!(wilson(0, 0).is_none());
+    // All right: the upper bound is 100 % exactly, so the rate lies in its interval.
+    assert_eq!(wilson(10, 10).unwrap().1, 100.0);
     // Large n: close to the normal interval.
     let (lo, hi) = wilson(5000, 10000).unwrap();
     assert!(
