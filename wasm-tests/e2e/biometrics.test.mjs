@@ -176,7 +176,13 @@ test('an evaluation: the confusion matrix holds every tested step, metrics and i
   assert.equal(await evaluateWith(page, { task: 'gender', validation: 'subject', trees: 200 }), 'ready', await page.textContent('#bm-ev-error'));
   const facts = await page.textContent('#bm-ev-facts');
   const tested = Number(/([\d,]+) steps tested of ([\d,]+)/.exec(facts)[1].replace(/,/g, ''));
-  assert.match(facts, /gender · leave one subject out · all 56 features · 200 trees · lower back at 100 Hz · [\d,]+ steps tested of [\d,]+ \(10 subjects in the task\)/);
+  assert.match(facts, /gender · leave one subject out \(new people\) · all 56 features · 200 trees · lower back at 100 Hz · [\d,]+ steps tested of [\d,]+ \(10 subjects in the task\)/);
+  // Issue 22: the step and subject levels with their intervals, each subject once, and
+  // the plain warning (each fold trained on 9 subjects, fewer than 20).
+  assert.deepEqual(await page.$$eval('#bm-levels-table tbody tr', (r) => r.map((x) => x.dataset.level)), ['step', 'subject']);
+  assert.match(await page.textContent('#bm-levels-table tbody tr[data-level="subject"]'), /per subject10 subjects[\d.]+ %[\d.]+–[\d.]+ %[\d.]+ %/);
+  assert.equal((await page.$$('#bm-subjects-table tbody tr')).length, 10);
+  assert.match(await page.textContent('#bm-ev-few-subjects'), /Each fold trained on 9 subjects: fewer than the 20 a model needs/);
   const counts = await page.$$eval('#bm-confusion-table tbody td[data-count]', (td) => td.map((x) => Number(x.dataset.count)));
   assert.equal(counts.length, 4);
   assert.equal(counts.reduce((a, b) => a + b, 0), tested, 'the matrix holds every tested step');
