@@ -745,12 +745,14 @@ fn baseline(
     } else {
         let mut count = vec![0usize; k];
         train.iter().for_each(|&i| count[class_of(i)] += 1);
-        let mut seen: Vec<(usize, usize)> =
-            train.iter().map(|&i| (subject[i], class_of(i))).collect();
-        seen.sort_unstable();
-        seen.dedup();
+        // Subjects per class, without sorting (a subject has one class).
+        let mut counted = vec![false; subject.iter().max().map_or(0, |m| m + 1)];
         let mut subjects = vec![0usize; k];
-        seen.iter().for_each(|&(_, c)| subjects[c] += 1);
+        for &i in train {
+            if !std::mem::replace(&mut counted[subject[i]], true) {
+                subjects[class_of(i)] += 1;
+            }
+        }
         let majority = (0..k)
             .max_by_key(|&c| (subjects[c], count[c], std::cmp::Reverse(c)))
             .unwrap_or(0);
