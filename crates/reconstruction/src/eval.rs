@@ -83,6 +83,22 @@ impl ErrorReport {
         (self.sum_sq_cm2 / self.samples as f64).sqrt()
     }
 
+    fn with_capacity(frames: usize) -> ErrorReport {
+        ErrorReport {
+            per_frame_cm: Vec::with_capacity(frames),
+            sum_sq_cm2: 0.0,
+            samples: 0,
+        }
+    }
+
+    /// Adds one frame: its squared error summed over `joints` joints, cm².
+    fn add_frame(&mut self, sum_sq_cm2: f64, joints: usize) {
+        self.sum_sq_cm2 += sum_sq_cm2;
+        self.samples += joints;
+        self.per_frame_cm
+            .push((sum_sq_cm2 / joints.max(1) as f64).sqrt() as f32);
+    }
+
     /// Pools reports of several motions.
     pub fn pooled(reports: &[ErrorReport]) -> ErrorReport {
         ErrorReport {
@@ -100,9 +116,7 @@ impl ErrorReport {
 pub fn rms_error(skeleton: &Skeleton, truth: &ClipFrames, outputs: &[Output]) -> ErrorReport {
     let joints = eval_joints(skeleton);
     let n = skeleton.len();
-    let mut per_frame_cm = Vec::with_capacity(outputs.len());
-    let mut sum = 0.0;
-    let mut samples = 0;
+    let mut report = ErrorReport::with_capacity(outputs.len());
     for (f, o) in outputs.iter().enumerate().take(truth.frames()) {
         let t_rot = &truth.rotations[f * n * 4..(f + 1) * n * 4];
         let gt = aligned_positions(skeleton, quaternion_xyzw(&t_rot[..4]), t_rot);
@@ -112,15 +126,9 @@ pub fn rms_error(skeleton: &Skeleton, truth: &ClipFrames, outputs: &[Output]) ->
         for &j in &joints {
             s += (re[j] - gt[j]).norm_squared() * 1e4;
         }
-        sum += s;
-        samples += joints.len();
-        per_frame_cm.push((s / joints.len().max(1) as f64).sqrt() as f32);
+        report.add_frame(s, joints.len());
     }
-    ErrorReport {
-        per_frame_cm,
-        sum_sq_cm2: sum,
-        samples,
-    }
+    report
 }
 
 /// Root-aligned positions of every base frame posed on `skeleton` (the base's joint
@@ -153,8 +161,7 @@ pub fn lower_bound(skeleton: &Skeleton, posed: &[f32], truth: &ClipFrames) -> Er
     let joints = eval_joints(skeleton);
     let n = skeleton.len();
     let width = joints.len() * 3;
-    let mut per_frame_cm = Vec::with_capacity(truth.frames());
-    let (mut sum, mut samples) = (0.0, 0);
+    let mut report = ErrorReport::with_capacity(truth.frames());
     let mut gt = vec![0f32; width];
     for f in 0..truth.frames() {
         let t_rot = &truth.rotations[f * n * 4..(f + 1) * n * 4];
@@ -184,14 +191,7 @@ pub fn lower_bound(skeleton: &Skeleton, posed: &[f32], truth: &ClipFrames) -> Er
         if !best.is_finite() {
             continue;
         }
-        let s = f64::from(best) * 1e4;
-        sum += s;
-        samples += joints.len();
-        per_frame_cm.push((s / joints.len().max(1) as f64).sqrt() as f32);
+        report.add_frame(f64::from(best) * 1e4, joints.len());
     }
-    ErrorReport {
-        per_frame_cm,
-        sum_sq_cm2: sum,
-        samples,
-    }
+    report
 }
