@@ -70,7 +70,11 @@ pub enum Error {
         joints: String,
     },
     /// A clip's joints differ from the knowledge base's.
-    #[error("{clip}: joint layout differs from the knowledge base's ({detail})")]
+    #[error(
+        "{clip}: joint layout differs from the knowledge base's ({detail}); a base and the motions \
+         it reconstructs share one skeleton — across skeletons (a Bandai base for HDM05 takes) is \
+         not supported yet"
+    )]
     Layout {
         /// The clip or skeleton.
         clip: String,
