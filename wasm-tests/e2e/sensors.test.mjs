@@ -384,6 +384,9 @@ test('replay of a database recording at ×10 drives the reconstruction: a pose a
   await until(page, () => document.querySelector('#sensors').dataset.replay === 'done', null, 120_000);
   // The live worker may still be busy with the last bytes (×10 is 250 frames/s).
   await until(page, (n) => window.fewimu.sections.sensors.totalFrames - n >= 25 * 28, before, 60_000).catch(() => {});
+  // A loaded machine may deliver the last frames in one burst: the latency cards are
+  // refreshed four times a second, after the pose of those frames is on screen.
+  await until(page, () => Number(document.querySelector('#sensors').dataset.latencyCount) >= 1, null, 10_000).catch(() => {});
   const fast = await page.evaluate((n) => ({ data: { ...document.querySelector('#sensors').dataset }, frames: window.fewimu.sections.sensors.totalFrames - n, note: document.querySelector('#ss-pose-note').textContent }), before);
   assert.equal(fast.data.pose, 'true', JSON.stringify(fast));
   assert.ok(fast.frames >= 25 * 28, `frames reconstructed at ×10: ${fast.frames}`);
