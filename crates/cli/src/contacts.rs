@@ -3,7 +3,9 @@
 
 use crate::error::{read_file, Error};
 use fewimu_contacts::eval::{score, Counts, Metrics, Reference};
-use fewimu_contacts::{dissertation, gait, Contacts, Foot, FootState, TrunkImu};
+use fewimu_contacts::{
+    causal, dissertation, gait, CausalParams, Contacts, FinalContact, Foot, FootState, TrunkImu,
+};
 use fewimu_motiondb::datasets::voisard;
 use serde_json::{json, Value};
 use std::io::Write;
@@ -57,10 +59,49 @@ fn read_trunk(path: &Path) -> Result<Trunk, Error> {
     crate::load::imu_axes(path, "left/right needs the trunk's angular velocity")
 }
 
+/// Offline (the whole recording) or streaming (the causal detector, final contacts
+/// detected or assumed).
+#[derive(Clone, Copy, PartialEq)]
+pub enum Mode {
+    /// The batch detectors.
+    Offline,
+    /// The causal detector.
+    Stream(FinalContact),
+}
+
+/// The mode of the `--stream` and `--assume-fc` flags.
+pub fn mode(stream: bool, assume_fc: bool) -> Mode {
+    match (stream, assume_fc) {
+        (false, _) => Mode::Offline,
+        (true, false) => Mode::Stream(FinalContact::Detect),
+        (true, true) => Mode::Stream(FinalContact::Share(0.2)),
+    }
+}
+
+/// The causal detector's parameters for a sensor's forward axis.
+fn causal_params(forward: [f32; 3], fc: FinalContact) -> CausalParams {
+    CausalParams {
+        forward_axis: forward,
+        final_contact: fc,
+        ..CausalParams::default()
+    }
+}
+
+/// The latency of a method, s: how long after a frame its states are final.
+fn latency_s(method: Method, mode: Mode, forward: [f32; 3], rate_hz: f64) -> Option<f64> {
+    match (mode, method) {
+        (Mode::Stream(fc), _) => Some(causal_params(forward, fc).latency_s(rate_hz)),
+        (Mode::Offline, Method::Gait) => Some(gait::GaitParams::default().lookahead_s()),
+        // Batch only: the whole recording.
+        (Mode::Offline, _) => None,
+    }
+}
+
 fn run_method(
     path: &Path,
     t: &Trunk,
     method: Method,
+    mode: Mode,
     forward: [f32; 3],
 ) -> Result<Contacts, Error> {
     let fail = |source| Error::Contacts {
@@ -68,6 +109,14 @@ fn run_method(
         source,
     };
     let imu = TrunkImu::new(t.rate_hz, &t.acc, &t.gyr).map_err(fail)?;
+    if let Mode::Stream(fc) = mode {
+        if method != Method::Gait {
+            return Err(Error::Usage(
+                "--stream runs the causal step detector: leave --method at gait".into(),
+            ));
+        }
+        return causal::detect_causal(&imu, &causal_params(forward, fc)).map_err(fail);
+    }
     match method {
         Method::Gait => gait::detect(
             &imu,
@@ -114,17 +163,18 @@ fn state_char(s: FootState) -> char {
 pub fn detect(
     path: &Path,
     method: Method,
+    mode: Mode,
     forward: [f32; 3],
     json_out: bool,
     out: &mut impl Write,
 ) -> Result<(), Error> {
     let t = read_trunk(path)?;
-    let c = run_method(path, &t, method, forward)?;
+    let c = run_method(path, &t, method, mode, forward)?;
     if json_out {
         let steps: Vec<Value> = c
             .steps
             .iter()
-            .map(|s| json!({"ic_s": s.ic as f64 / c.rate_hz, "foot": s.foot.name(), "end_s": s.end as f64 / c.rate_hz}))
+            .map(|s| json!({"ic_s": s.ic as f64 / c.rate_hz, "foot": s.foot.name(), "end_s": s.end as f64 / c.rate_hz, "fc_s": s.fc.map(|f| f as f64 / c.rate_hz)}))
             .collect();
         let states = |v: &[FootState]| v.iter().map(|s| state_char(*s)).collect::<String>();
         let doc = json!({
@@ -133,6 +183,7 @@ pub fn detect(
             "frames": c.frames(),
             "gap_values_filled": t.filled,
             "reliable_frames_pct": 100.0 * c.reliable_share(),
+            "latency_s": latency_s(method, mode, forward, c.rate_hz),
             "steps": steps,
             "left": states(&c.left),
             "right": states(&c.right),
@@ -180,6 +231,12 @@ fn metrics_json(m: &Metrics) -> serde_json::Map<String, Value> {
         ("reliable_frames_pct", m.reliable_frames_pct),
     ] {
         o.insert(k.into(), num(v));
+    }
+    for (k, v) in [
+        ("fc_f1_500ms", m.fc_f1_500ms),
+        ("fc_f1_100ms", m.fc_f1_100ms),
+    ] {
+        o.insert(k.into(), v.map_or(Value::Null, |v| json!(v)));
     }
     o.insert("detected".into(), json!(m.detected));
     o.insert("reference".into(), json!(m.reference));
@@ -359,6 +416,8 @@ fn mobgap_reference(
     for e in &events {
         if e.ic {
             r.ics.push((e.frame, e.foot));
+        } else {
+            r.fcs.push((e.frame, e.foot));
         }
     }
     for &(wb, a, b) in &bouts {
@@ -381,17 +440,39 @@ fn mobgap_reference(
     Ok(Some(r))
 }
 
+/// What `fewimu contacts eval` runs.
+pub struct EvalOptions {
+    /// The dataset layout.
+    pub dataset: Dataset,
+    /// Its folder.
+    pub root: PathBuf,
+    /// The detector.
+    pub method: Method,
+    /// Offline or streaming.
+    pub mode: Mode,
+    /// Mobilise-D's reference system.
+    pub system: System,
+    /// The sensor's forward axis, else the dataset's.
+    pub forward: Option<[f32; 3]>,
+    /// Only these subjects (all when empty).
+    pub subjects: Vec<String>,
+    /// One JSON object.
+    pub json: bool,
+}
+
 /// `fewimu contacts eval`.
 #[allow(clippy::disallowed_methods)] // native CLI: the clock exists
-pub fn eval(
-    dataset: Dataset,
-    root: &Path,
-    method: Method,
-    system: System,
-    forward: Option<[f32; 3]>,
-    json_out: bool,
-    out: &mut impl Write,
-) -> Result<(), Error> {
+pub fn eval(o: &EvalOptions, out: &mut impl Write) -> Result<(), Error> {
+    let EvalOptions {
+        dataset,
+        ref root,
+        method,
+        mode,
+        system,
+        forward,
+        ref subjects,
+        json: json_out,
+    } = *o;
     // How the sensor is worn: documented conventions of the two datasets.
     let forward = forward.unwrap_or(match dataset {
         // An Xsens MTw flat on the lower back: its z axis leaves the top face, backwards.
@@ -404,8 +485,29 @@ pub fn eval(
         Dataset::Voisard => voisard_trials(root)?,
         Dataset::Mobgap => mobgap_trials(root)?,
     };
+    let subject_of = |name: &str| -> String {
+        match dataset {
+            Dataset::Voisard => name.split('-').next().unwrap_or(name).to_owned(),
+            Dataset::Mobgap => name.split('/').next().unwrap_or(name).to_owned(),
+        }
+    };
+    let list: Vec<_> = list
+        .into_iter()
+        .filter(|(name, _, _)| subjects.is_empty() || subjects.contains(&subject_of(name)))
+        .collect();
+    if list.is_empty() {
+        return Err(Error::Usage(format!(
+            "{}: no trial of the subjects {subjects:?}",
+            root.display()
+        )));
+    }
+    let mut rate_hz = 0.0;
+    // Streaming: the same run with final contacts assumed, for the per-frame columns
+    // without them.
+    let mut pooled_assumed = Counts::default();
     for (name, imu_path, ref_path) in list {
         let t = read_trunk(&imu_path)?;
+        rate_hz = t.rate_hz;
         let frames = t.acc.len() / 3;
         let reference = match dataset {
             Dataset::Voisard => Some(voisard_reference(&ref_path, frames)?),
@@ -413,8 +515,18 @@ pub fn eval(
         };
         let Some(reference) = reference else { continue };
         let started = Instant::now();
-        let c = run_method(&imu_path, &t, method, forward)?;
+        let c = run_method(&imu_path, &t, method, mode, forward)?;
         let seconds = started.elapsed().as_secs_f64();
+        if mode == Mode::Stream(FinalContact::Detect) {
+            let assumed = run_method(
+                &imu_path,
+                &t,
+                method,
+                Mode::Stream(FinalContact::Share(0.2)),
+                forward,
+            )?;
+            pooled_assumed.add(&score(&assumed, &reference));
+        }
         trials.push(Trial {
             name,
             samples: frames,
@@ -444,6 +556,28 @@ pub fn eval(
             }),
         );
         doc.insert("method".into(), json!(method_name));
+        doc.insert(
+            "mode".into(),
+            json!(match mode {
+                Mode::Offline => "offline",
+                Mode::Stream(FinalContact::Detect) => "stream",
+                Mode::Stream(FinalContact::Share(_)) => "stream, final contacts assumed",
+            }),
+        );
+        doc.insert(
+            "latency_s".into(),
+            json!(latency_s(method, mode, forward, rate_hz)),
+        );
+        if !subjects.is_empty() {
+            doc.insert("subjects".into(), json!(subjects));
+        }
+        if mode == Mode::Stream(FinalContact::Detect) {
+            let a = pooled_assumed.metrics();
+            doc.insert(
+                "final_contacts_assumed".into(),
+                json!({"left_frames_pct": a.left_frames_pct, "right_frames_pct": a.right_frames_pct, "double_support_share": 0.2}),
+            );
+        }
         if dataset == Dataset::Mobgap {
             doc.insert("reference_system".into(), json!(system.name()));
         }
@@ -471,6 +605,7 @@ pub fn eval(
             "{:<32} {:>6} {:>6} {:>6} {:>6} {:>6} {:>6} {:>7} {:>6} {:>6}",
             "trial", "steps%", "L/R%", "left%", "right%", "F1.5", "F1.1", "err_s", "rel%", "ICs"
         )?;
+        let fc = |v: Option<f64>| v.map_or("—".to_owned(), |v| format!("{v:.3}"));
         let row = |name: &str, m: &Metrics, out: &mut dyn Write| -> std::io::Result<()> {
             writeln!(
                 out,
@@ -492,6 +627,14 @@ pub fn eval(
             row(&t.name, &t.counts.metrics(), out)?;
         }
         row(&format!("pooled ({method_name})"), &m, out)?;
+        writeln!(
+            out,
+            "final contacts: F1 {} at ±0.5 s, {} at ±0.1 s; latency {}",
+            fc(m.fc_f1_500ms),
+            fc(m.fc_f1_100ms),
+            latency_s(method, mode, forward, rate_hz)
+                .map_or("the whole recording".to_owned(), |l| format!("{l:.2} s"))
+        )?;
         writeln!(
             out,
             "{} samples in {:.3} s: {:.0} samples/s",

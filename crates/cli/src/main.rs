@@ -367,6 +367,13 @@ struct ContactsDetectCmd {
     /// flat on the lower back: 0,0,-1).
     #[arg(long, default_value = "0,0,1", value_parser = contacts::parse_axis)]
     forward: [f32; 3],
+    /// The causal (live) detector: states final 0.24 s after each frame at 100 Hz,
+    /// final contacts detected.
+    #[arg(long)]
+    stream: bool,
+    /// With --stream: assume the final contacts (20 % of the step) instead.
+    #[arg(long, requires = "stream")]
+    assume_fc: bool,
     /// One JSON object instead of CSV.
     #[arg(long)]
     json: bool,
@@ -388,6 +395,16 @@ struct ContactsEvalCmd {
     /// Override the dataset's forward axis, `x,y,z`.
     #[arg(long, value_parser = contacts::parse_axis)]
     forward: Option<[f32; 3]>,
+    /// The causal (live) detector instead of the batch one; the JSON adds `latency_s`,
+    /// the final contacts' F1 and the per-frame columns with final contacts assumed.
+    #[arg(long)]
+    stream: bool,
+    /// With --stream: assume the final contacts (20 % of the step) instead.
+    #[arg(long, requires = "stream")]
+    assume_fc: bool,
+    /// Only these subjects, comma-separated (Voisard: `1,2`; Mobilise-D: `HA_001`).
+    #[arg(long, value_delimiter = ',')]
+    subjects: Vec<String>,
     /// One JSON object (pooled metrics and a `trials` list).
     #[arg(long)]
     json: bool,
@@ -794,7 +811,8 @@ fn run(cli: Cli) -> Result<(), Error> {
 
 impl ContactsDetectCmd {
     fn run(self, out: &mut impl Write) -> Result<(), Error> {
-        contacts::detect(&self.file, self.method, self.forward, self.json, out)
+        let mode = contacts::mode(self.stream, self.assume_fc);
+        contacts::detect(&self.file, self.method, mode, self.forward, self.json, out)
     }
 }
 
@@ -802,12 +820,16 @@ impl ContactsEvalCmd {
     fn run(self, out: &mut impl Write) -> Result<(), Error> {
         let c = self;
         contacts::eval(
-            c.dataset,
-            &c.path,
-            c.method,
-            c.reference,
-            c.forward,
-            c.json,
+            &contacts::EvalOptions {
+                dataset: c.dataset,
+                root: c.path,
+                method: c.method,
+                mode: contacts::mode(c.stream, c.assume_fc),
+                system: c.reference,
+                forward: c.forward,
+                subjects: c.subjects,
+                json: c.json,
+            },
             out,
         )
     }

@@ -475,6 +475,70 @@ fn contacts_eval_reports_every_metric_and_beats_the_peers_on_the_shared_data() {
 }
 
 #[test]
+fn contacts_eval_stream_is_final_within_half_a_second_and_reports_toe_offs() {
+    if data_dir().is_none() {
+        return;
+    }
+    let f = |v: &serde_json::Value, k: &str| v[k].as_f64().unwrap_or(f64::NAN);
+    let offline = contacts_eval("voisard", "voisard2023_ipol_gait_imu", &[]);
+    let s = contacts_eval("voisard", "voisard2023_ipol_gait_imu", &["--stream"]);
+    assert_eq!(s["mode"], "stream");
+    assert!(f(&s, "latency_s") <= 0.25, "{s}");
+    assert!(f(&offline, "latency_s") > 4.0, "{offline}");
+    // The offline detector assumes its final contacts: no figures for them.
+    assert!(offline["fc_f1_100ms"].is_null() && offline["fc_f1_500ms"].is_null());
+    for k in ["fc_f1_100ms", "fc_f1_500ms"] {
+        assert!(f(&s, k) > 0.85, "{k}: {s}");
+    }
+    // mobgap's best offline at ±0.1 s on these trials: 0.927 (IcdIonescu).
+    assert!(f(&s, "ic_f1_100ms") > 0.921, "{s}");
+    // Per-frame columns with final contacts detected and assumed.
+    let a = &s["final_contacts_assumed"];
+    assert!(
+        f(a, "left_frames_pct") > 70.0 && f(a, "right_frames_pct") > 70.0,
+        "{a}"
+    );
+    // The same keys as the offline eval, trial by trial too.
+    for (k, _) in offline.as_object().unwrap() {
+        assert!(s.get(k).is_some(), "{k} missing in the stream's eval");
+    }
+    // One subject: its two trials.
+    let one = contacts_eval(
+        "voisard",
+        "voisard2023_ipol_gait_imu",
+        &["--stream", "--subjects", "6"],
+    );
+    let names: Vec<&str> = one["trials"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|t| t["trial"].as_str().unwrap())
+        .collect();
+    assert_eq!(names, ["6-1", "6-2"]);
+    let m = contacts_eval(
+        "mobgap",
+        "mobgap_tvs_lab_example",
+        &["--stream", "--reference", "stereophoto"],
+    );
+    // mobgap's best offline, whole recording, at ±0.1 s: 0.677.
+    assert!(f(&m, "ic_f1_100ms") > 0.677, "{m}");
+    // Only the step detector has a streaming form.
+    let dir = data_dir().unwrap().join("voisard2023_ipol_gait_imu");
+    let out = fewimu(&[
+        "contacts",
+        "eval",
+        "--dataset",
+        "voisard",
+        dir.to_str().unwrap(),
+        "--stream",
+        "--method",
+        "peaks",
+    ]);
+    assert!(!out.status.success());
+    assert!(String::from_utf8_lossy(&out.stderr).contains("--stream runs the causal step detector"));
+}
+
+#[test]
 fn contacts_detect_names_the_file_and_the_cause() {
     let mut text =
         String::from("Acquisition frequency: 100 Hz\nPacketCounter\tAcc_X\tAcc_Y\tAcc_Z\n");

@@ -44,6 +44,7 @@ pub fn detect_peaks(imu: &TrunkImu<'_>) -> Result<Contacts> {
             foot,
             end,
             score: v[i],
+            fc: None,
         });
         foot = foot.other();
     }

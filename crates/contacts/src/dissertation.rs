@@ -167,6 +167,7 @@ pub fn detect_traced(
                 foot: if yaw > 0.0 { Foot::Left } else { Foot::Right },
                 end: b,
                 score: f64::from(c.dominant_hz),
+                fc: None,
             });
             let next = s + period;
             start = argmax(next - period / 4.0, next + period / 4.0).filter(|&t| t > s);

@@ -18,6 +18,8 @@
 //!   Unreliable frames count as wrong.
 //! * `reliable_frames_pct` = 100 × region frames where both feet are reliable / region
 //!   frames.
+//! * `fc_f1_500ms` / `fc_f1_100ms`: final contacts (toe-off) matched as the initial ones
+//!   (the foot not used), where the detector finds them; `None` where it assumes them.
 //! * Over several trials every count is **pooled** (summed; the median over all matches),
 //!   not averaged per trial.
 
@@ -33,6 +35,8 @@ pub struct Reference {
     pub regions: Vec<(usize, usize)>,
     /// Reference initial contacts: frame (may be fractional for timed references) and foot.
     pub ics: Vec<(f64, Foot)>,
+    /// Reference final contacts (toe-off): frame and foot.
+    pub fcs: Vec<(f64, Foot)>,
     /// Reference state per frame of the left foot: `Some(true)` on the ground,
     /// `Some(false)` in the air, `None` unknown (outside the regions).
     pub left: Vec<Option<bool>>,
@@ -71,6 +75,7 @@ impl Reference {
                     continue;
                 }
                 r.ics.push((e as f64, foot));
+                r.fcs.push((s as f64, foot));
                 let states = match foot {
                     Foot::Left => &mut r.left,
                     Foot::Right => &mut r.right,
@@ -81,6 +86,7 @@ impl Reference {
             }
         }
         r.ics.sort_by(|x, y| x.0.total_cmp(&y.0));
+        r.fcs.sort_by(|x, y| x.0.total_cmp(&y.0));
         r
     }
 
@@ -113,6 +119,12 @@ pub struct Counts {
     pub region_frames: usize,
     /// Region frames with both feet reliable.
     pub reliable_frames: usize,
+    /// Detected final contacts inside the regions.
+    pub fc_detected: usize,
+    /// Reference final contacts.
+    pub fc_reference: usize,
+    /// Final-contact matches at ±0.5 s and ±0.1 s.
+    pub fc_matched: [usize; 2],
 }
 
 impl Counts {
@@ -129,6 +141,11 @@ impl Counts {
         self.errors_s.extend_from_slice(&o.errors_s);
         self.region_frames += o.region_frames;
         self.reliable_frames += o.reliable_frames;
+        self.fc_detected += o.fc_detected;
+        self.fc_reference += o.fc_reference;
+        for k in 0..2 {
+            self.fc_matched[k] += o.fc_matched[k];
+        }
     }
 
     /// The metrics of these counts.
@@ -162,6 +179,18 @@ impl Counts {
             ic_f1_100ms: f1(p[1], r[1]),
             median_timing_error_s: median(&self.errors_s),
             reliable_frames_pct: 100.0 * ratio(self.reliable_frames, self.region_frames),
+            fc_f1_500ms: (self.fc_detected > 0).then(|| {
+                f1(
+                    ratio(self.fc_matched[0], self.fc_detected),
+                    ratio(self.fc_matched[0], self.fc_reference),
+                )
+            }),
+            fc_f1_100ms: (self.fc_detected > 0).then(|| {
+                f1(
+                    ratio(self.fc_matched[1], self.fc_detected),
+                    ratio(self.fc_matched[1], self.fc_reference),
+                )
+            }),
             detected: self.detected,
             reference: self.reference,
         }
@@ -195,6 +224,10 @@ pub struct Metrics {
     pub median_timing_error_s: f64,
     /// Region frames with both feet reliable, %.
     pub reliable_frames_pct: f64,
+    /// Final contacts (toe-off), F1 at ±0.5 s; `None` where the method assumes them.
+    pub fc_f1_500ms: Option<f64>,
+    /// Final contacts, F1 at ±0.1 s.
+    pub fc_f1_100ms: Option<f64>,
     /// Detected contacts in the regions.
     pub detected: usize,
     /// Reference contacts.
@@ -270,6 +303,20 @@ pub fn score(contacts: &Contacts, reference: &Reference) -> Counts {
                 .count();
             c.errors_s = m.iter().map(|x| x.2).collect();
         }
+    }
+    let fc_det: Vec<f64> = contacts
+        .steps
+        .iter()
+        .filter_map(|s| s.fc)
+        .map(|f| f as f64)
+        .filter(|f| reference.in_region(*f))
+        .map(|f| f / rate)
+        .collect();
+    let fc_ref: Vec<f64> = reference.fcs.iter().map(|r| r.0 / rate).collect();
+    c.fc_detected = fc_det.len();
+    c.fc_reference = fc_ref.len();
+    for (k, tol) in TOLERANCES_S.iter().enumerate() {
+        c.fc_matched[k] = match_events(&fc_det, &fc_ref, *tol + 1e-9).len();
     }
     for (k, (truth, got)) in [
         (&reference.left, &contacts.left),

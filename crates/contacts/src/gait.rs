@@ -304,6 +304,7 @@ pub fn detect_traced(imu: &TrunkImu<'_>, p: &GaitParams) -> Result<(Contacts, Ga
             foot: if vote > 0.0 { Foot::Left } else { Foot::Right },
             end,
             score: score[i],
+            fc: None,
         });
     }
     let norm: Vec<f64> = imu

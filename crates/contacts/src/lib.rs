@@ -10,12 +10,15 @@
 //!   measured better on the shared data (see `docs/contacts.md`).
 //! * [`stream`]: the step detector fed sample by sample, with bounded latency and the
 //!   batch form's results.
+//! * [`causal`]: a causal detector for live use — states final 0.24 s after the frame,
+//!   final contacts (toe-off) detected, left/right from the steps before.
 //! * [`eval`]: the metrics, defined once for the CLI and the benchmarks.
 //!
 //! Input is a [`TrunkImu`]: checked once (rate, shapes, NaNs, gyroscope present, gravity
 //! in m/s²); output is [`Contacts`]: steps and per-frame states per foot.
 
 pub mod baseline;
+pub mod causal;
 pub mod dissertation;
 mod error;
 pub mod eval;
@@ -26,6 +29,7 @@ pub mod states;
 pub mod stream;
 pub mod trunk;
 
+pub use causal::{detect_causal, CausalDetector, CausalParams, FinalContact};
 pub use error::{Error, Result};
 pub use gait::{detect, GaitParams, ValidGaitParams};
 pub use reassign::{ReassignParams, Reassigned, Reassigner, WindowKind};

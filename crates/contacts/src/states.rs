@@ -52,6 +52,9 @@ pub struct Step {
     pub end: usize,
     /// Detector score (the peak value, or the cluster intensity): larger is surer.
     pub score: f64,
+    /// The other foot's final contact (toe-off) in this step, where the detector finds
+    /// final contacts ([`crate::causal`]); `None` where it assumes them.
+    pub fc: Option<usize>,
 }
 
 /// The result of a detector: steps, and per frame the state of each foot.

@@ -63,6 +63,8 @@ fn counts_of_a_hand_made_trial() {
     let reference = Reference {
         regions: vec![(5, 34)],
         ics: vec![(10.0, Foot::Left), (20.0, Foot::Right), (30.0, Foot::Left)],
+        // Each swing's start: right at 5, left at 15.
+        fcs: vec![(5.0, Foot::Right), (15.0, Foot::Left)],
         left: (0..40)
             .map(|f| (5..=34).contains(&f).then_some(!(15..30).contains(&f)))
             .collect(),
@@ -77,18 +79,21 @@ fn counts_of_a_hand_made_trial() {
             foot: Foot::Left,
             end: 22,
             score: 1.0,
+            fc: Some(13),
         },
         Step {
             ic: 22,
             foot: Foot::Left,
             end: 22,
             score: 1.0,
+            fc: None,
         },
         Step {
             ic: 38,
             foot: Foot::Right,
             end: 38,
             score: 1.0,
+            fc: None,
         },
     ];
     let c = states_from_steps(rate, 40, steps, vec![false; 40], StepFill::Binary);
@@ -119,4 +124,15 @@ fn counts_of_a_hand_made_trial() {
     // swing on 11..20 and contact on 20..22: 9 of 30 right.
     assert_eq!(k.frames, [30, 30]);
     assert_eq!(k.frames_correct, [4, 9]);
+    // One final contact detected (13): 15 is within ±0.5 s, not ±0.1 s.
+    assert_eq!(
+        (k.fc_detected, k.fc_reference, k.fc_matched),
+        (1, 2, [1, 0])
+    );
+    assert!((m.fc_f1_500ms.unwrap() - 2.0 * 0.5 / 1.5).abs() < 1e-12);
+    assert_eq!(m.fc_f1_100ms, Some(0.0));
+    // A detector that assumes its final contacts has no final-contact figures.
+    let mut assumed = c.clone();
+    assumed.steps.iter_mut().for_each(|s| s.fc = None);
+    assert_eq!(score(&assumed, &reference).metrics().fc_f1_500ms, None);
 }
