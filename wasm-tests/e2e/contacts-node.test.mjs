@@ -119,12 +119,48 @@ test('evaluateContacts on the Voisard labels gives the CLI’s metrics', (t) => 
   }
 });
 
+test('the causal ContactStream is final within 0.25 s and gives the batch causal states', (t) => {
+  if (skip(t)) return;
+  const trunk = trunkOf('2-1');
+  const acc = trunk.acc, gyr = trunk.gyr;
+  const batch = fewimu.detectContacts(100, acc, gyr, 'causal', new Float32Array(XSENS_LOWER_BACK));
+  assert.equal(batch.method, 'causal');
+  const stream = new fewimu.ContactStream(100, new Float32Array(XSENS_LOWER_BACK));
+  assert.ok(stream.latencyS > 0.1 && stream.latencyS <= 0.25, `latency ${stream.latencyS} s`);
+  const left = new Uint8Array(batch.frames).fill(9);
+  const ics = [];
+  const fcs = [];
+  let behind = 0;
+  for (let i = 0; i < batch.frames; i += 13) {
+    const j = Math.min(batch.frames, i + 13);
+    const u = stream.push(acc.subarray(3 * i, 3 * j), gyr.subarray(3 * i, 3 * j));
+    left.set(u.left, u.firstFrame);
+    ics.push(...u.stepIc);
+    fcs.push(...u.stepFc);
+    if (j > 100) behind = Math.max(behind, j - stream.finalFrames);
+  }
+  const u = stream.finish();
+  left.set(u.left, u.firstFrame);
+  ics.push(...u.stepIc);
+  fcs.push(...u.stepFc);
+  assert.equal(chars(left), chars(batch.left));
+  assert.deepEqual(ics, Array.from(batch.stepIc));
+  assert.deepEqual(fcs, Array.from(batch.stepFc));
+  assert.ok(fcs.filter((f) => f >= 0).length > 0.8 * fcs.length, 'toe-offs detected in most steps');
+  // Never more than the latency (plus the chunk) behind the input.
+  assert.ok(behind <= Math.round(stream.latencyS * 100) + 13, `${behind} samples behind`);
+  assert.throws(() => new fewimu.ContactStream(100, undefined, 'later'), /^Error: ContactStream: mode must be 'causal' or 'offline', got 'later'/);
+  stream.free();
+  batch.free();
+  trunk.free();
+});
+
 test('ContactStream pushed in chunks gives the batch states', (t) => {
   if (skip(t)) return;
   const trunk = trunkOf('1-1');
   const acc = trunk.acc, gyr = trunk.gyr;
   const batch = fewimu.detectContacts(100, acc, gyr, 'gait', new Float32Array(XSENS_LOWER_BACK));
-  const stream = new fewimu.ContactStream(100, new Float32Array(XSENS_LOWER_BACK));
+  const stream = new fewimu.ContactStream(100, new Float32Array(XSENS_LOWER_BACK), 'offline');
   assert.ok(stream.latencyS > 1 && stream.latencyS < 20, `latency ${stream.latencyS} s`);
   const left = new Uint8Array(batch.frames).fill(9);
   const right = new Uint8Array(batch.frames).fill(9);
@@ -169,7 +205,7 @@ test('bad input throws an Error that names the export and the cause', (t) => {
   fail(() => fewimu.detectContacts(100, acc, gyr.subarray(0, 3 * (n - 10))), /^detectContacts: the acceleration has 600 samples but the gyroscope 590/);
   fail(() => fewimu.detectContacts(100, acc.subarray(0, 3 * 200), gyr.subarray(0, 3 * 200)), /^detectContacts: 2\.00 s recorded \(200 samples at 100 Hz\): the detectors need at least 3 s/);
   fail(() => fewimu.detectContacts(100, acc.map((v) => v / 9.81), gyr), /^detectContacts: the mean acceleration magnitude is 1\.0\d\d m\/s², not gravity/);
-  fail(() => fewimu.detectContacts(100, acc, gyr, 'wavelets'), /^detectContacts: method must be 'gait' or 'dissertation', got 'wavelets'/);
+  fail(() => fewimu.detectContacts(100, acc, gyr, 'wavelets'), /^detectContacts: method must be 'gait', 'causal' or 'dissertation', got 'wavelets'/);
   fail(() => fewimu.detectContacts(100, acc, gyr, 'gait', new Float32Array([0, 1])), /^detectContacts: forwardAxis must be 3 numbers/);
   fail(() => fewimu.detectContacts(100, acc, gyr, 'gait', new Float32Array([0, 0, 0])), /^detectContacts: forward_axis = 0 is out of range/);
   fail(() => fewimu.reassignedSpectrogram(100, acc.subarray(0, 4)), /^reassignedSpectrogram: /);

@@ -428,6 +428,14 @@ test('replay of a database recording at ×10 drives the reconstruction: a pose a
   const lat = await page.evaluate(() => ({ median: Number(document.querySelector('#sensors').dataset.latencyMedian), p95: Number(document.querySelector('#sensors').dataset.latencyP95), n: Number(document.querySelector('#sensors').dataset.latencyCount), frames: window.fewimu.sections.sensors.frames, work: document.querySelector('#ss-latency [data-key="frames"] .hint')?.textContent, quality: window.fewimu.sections.sensors.viewer.quality }));
   console.log(`# replay ×1: latency bytes → pose on screen median ${lat.median.toFixed(0)} ms, p95 ${lat.p95.toFixed(0)} ms over ${lat.n} poses drawn (${lat.work}; quality ${lat.quality})`);
   assert.ok(lat.median > 0 && lat.median < 1000, JSON.stringify(lat));
+  // The live contacts: final within the stated latency of the trunk's newest sample, and
+  // GCCMR reconstructs its frames with them (held until they are final).
+  const lc = await page.evaluate(() => ({ ...window.fewimu.sections.sensors.liveContacts, info: document.querySelector('#ss-analysis-info').textContent }));
+  console.log(`# live contacts: final after ${lc.latencyS?.toFixed(2)} s, at most ${lc.lagMaxS?.toFixed(2)} s behind the trunk's newest sample; ${lc.framesWith} of ${lc.frames} frames reconstructed with both feet's contacts`);
+  assert.ok(lc.latencyS > 0 && lc.latencyS <= 0.25, JSON.stringify(lc));
+  assert.ok(lc.lagMaxS > 0 && lc.lagMaxS <= 0.5, JSON.stringify(lc));
+  assert.ok(lc.frames > 100 && lc.framesWith > 0.5 * lc.frames && lc.framesWith <= lc.frames, JSON.stringify(lc));
+  assert.match(lc.info, /final after 0\.2 s/);
   await page.click('#ss-replay-stop');
   assert.deepEqual(site.errors, []);
 });

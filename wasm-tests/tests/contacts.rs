@@ -97,7 +97,7 @@ fn detect_contacts_is_the_crate_detector() {
 fn the_stream_gives_the_batch_states() {
     let (acc, gyr) = walk();
     let batch = fewimu::detect_contacts(100.0, &acc, &gyr, None, None).unwrap();
-    let mut stream = fewimu::JsContactStream::new(100.0, None).unwrap();
+    let mut stream = fewimu::JsContactStream::new(100.0, None, Some("offline".into())).unwrap();
     let mut left = Vec::new();
     for k in (0..2000).step_by(50) {
         let u = stream
@@ -150,10 +150,10 @@ fn bad_input_names_the_export_and_the_cause() {
     );
     assert_eq!(
         m,
-        "detectContacts: method must be 'gait' or 'dissertation', got 'fft'"
+        "detectContacts: method must be 'gait', 'causal' or 'dissertation', got 'fft'"
     );
     let m = message(
-        fewimu::JsContactStream::new(100.0, Some(vec![1.0]))
+        fewimu::JsContactStream::new(100.0, Some(vec![1.0]), None)
             .map(|_| ())
             .unwrap_err(),
     );

@@ -9,12 +9,13 @@
 use crate::files::JsImu;
 use crate::js::object;
 use crate::js_error;
+use fewimu_contacts::causal::{detect_causal, CausalDetector, CausalParams, CausalUpdate};
 use fewimu_contacts::dissertation::{self, DissertationParams};
 use fewimu_contacts::eval::{self, Reference};
 use fewimu_contacts::gait::{self, GaitParams};
 use fewimu_contacts::stream::{StreamUpdate, StreamingDetector};
 use fewimu_contacts::trunk::body_signals;
-use fewimu_contacts::{Contacts, Foot, FootState, ReassignParams, Reassigned, TrunkImu};
+use fewimu_contacts::{Contacts, Foot, FootState, ReassignParams, Reassigned, Step, TrunkImu};
 use wasm_bindgen::prelude::*;
 
 fn states_u8(v: &[FootState]) -> Vec<u8> {
@@ -53,6 +54,7 @@ fn forward_axis(function: &str, axis: Option<Vec<f32>>) -> Result<[f32; 3], JsEr
 #[derive(Clone, Copy, PartialEq, Eq)]
 enum Method {
     Gait,
+    Causal,
     Dissertation,
 }
 
@@ -60,10 +62,11 @@ impl Method {
     fn parse(function: &str, name: Option<String>) -> Result<Self, JsError> {
         match name.as_deref().unwrap_or("gait") {
             "gait" => Ok(Method::Gait),
+            "causal" => Ok(Method::Causal),
             "dissertation" => Ok(Method::Dissertation),
             other => Err(js_error(
                 function,
-                format!("method must be 'gait' or 'dissertation', got '{other}'"),
+                format!("method must be 'gait', 'causal' or 'dissertation', got '{other}'"),
             )),
         }
     }
@@ -71,6 +74,7 @@ impl Method {
     fn name(self) -> &'static str {
         match self {
             Method::Gait => "gait",
+            Method::Causal => "causal",
             Method::Dissertation => "dissertation",
         }
     }
@@ -79,7 +83,7 @@ impl Method {
 #[wasm_bindgen(typescript_custom_section)]
 const TS: &str = r#"
 /** The frames that became final: per-frame foot states (0 unreliable, 1 ground, 2 air) from `firstFrame`, and the steps (initial contact, end, foot 0 left / 1 right / 2 unknown). */
-export interface ContactUpdate { firstFrame: number; left: Uint8Array; right: Uint8Array; stepIc: Uint32Array; stepEnd: Uint32Array; stepFoot: Uint8Array }
+export interface ContactUpdate { firstFrame: number; left: Uint8Array; right: Uint8Array; stepIc: Uint32Array; stepEnd: Uint32Array; stepFoot: Uint8Array; /** The other foot's final contact (toe-off) per step, −1 where assumed. */ stepFc: Int32Array }
 /** Detected contacts scored against a reference (`fewimu contacts eval`); `medianTimingErrorS` is NaN without matches. */
 export interface ContactMetrics { stepsDetectedPct: number; lrClassifiedPct: number; leftFramesPct: number; rightFramesPct: number; icPrecision: number; icRecall: number; icF1_500ms: number; icPrecision_100ms: number; icRecall_100ms: number; icF1_100ms: number; medianTimingErrorS: number; reliableFramesPct: number; detected: number; reference: number }
 "#;
@@ -257,6 +261,16 @@ impl JsContacts {
             .map(|s| foot_u8(s.foot))
             .collect()
     }
+    /// The other foot's final contact (toe-off) in each step, −1 where the method
+    /// assumes it (all but `'causal'`).
+    #[wasm_bindgen(getter, js_name = stepFc)]
+    pub fn step_fc(&self) -> Vec<i32> {
+        self.contacts
+            .steps
+            .iter()
+            .map(|s| s.fc.map_or(-1, |f| f as i32))
+            .collect()
+    }
     /// Each step's detector score (larger is surer).
     #[wasm_bindgen(getter, js_name = stepScore)]
     pub fn step_score(&self) -> Vec<f32> {
@@ -355,6 +369,23 @@ pub fn detect_contacts(
                 contacts,
                 vertical: to_f32(&trace.body.vertical_mps2),
                 score: to_f32(&trace.score),
+                preprocessed: Vec::new(),
+                analysis_rate_hz: DissertationParams::default().analysis_rate_hz,
+                points: Reassigned::default(),
+            })
+        }
+        Method::Causal => {
+            let p = CausalParams {
+                forward_axis: forward,
+                ..CausalParams::default()
+            };
+            let contacts = detect_causal(&imu, &p).map_err(fail)?;
+            let body = body_signals(&imu, forward, GaitParams::default().gravity_window_s);
+            Ok(JsContacts {
+                method,
+                contacts,
+                vertical: to_f32(&body.vertical_mps2),
+                score: Vec::new(),
                 preprocessed: Vec::new(),
                 analysis_rate_hz: DissertationParams::default().analysis_rate_hz,
                 points: Reassigned::default(),
@@ -591,91 +622,153 @@ pub fn evaluate_contacts(
     ]))
 }
 
-/// The step detector fed as samples arrive (live sensors): push chunks, get the frames
-/// whose states are final (after `latencyS` of later input) — exactly the batch
-/// `detectContacts(…, 'gait', …)` states.
+/// The contact detector fed as samples arrive (live sensors): push chunks, get the
+/// frames whose states are final. `'causal'` (the default): final `latencyS` (0.23 s at
+/// 100 Hz) after each frame, final contacts detected — exactly
+/// `detectContacts(…, 'causal', …)`; `'offline'`: the step detector's batch states
+/// (`detectContacts(…, 'gait', …)`), final after 7.2 s.
 #[wasm_bindgen(js_name = ContactStream)]
-pub struct JsContactStream(StreamingDetector);
+pub struct JsContactStream(Detector);
+
+enum Detector {
+    Offline(StreamingDetector),
+    Causal(CausalDetector),
+}
 
 fn update_object(u: StreamUpdate) -> JsValue {
-    let ic: Vec<u32> = u.steps.iter().map(|s| s.ic as u32).collect();
-    let end: Vec<u32> = u.steps.iter().map(|s| s.end as u32).collect();
-    let foot: Vec<u8> = u.steps.iter().map(|s| foot_u8(s.foot)).collect();
+    let fc = vec![-1; u.steps.len()];
+    parts_object(u.first_frame, &u.left, &u.right, &u.steps, fc)
+}
+
+fn causal_object(u: CausalUpdate) -> JsValue {
+    let fc = u
+        .steps
+        .iter()
+        .map(|s| s.fc.map_or(-1, |f| f as i32))
+        .collect();
+    parts_object(u.first_frame, &u.left, &u.right, &u.steps, fc)
+}
+
+fn parts_object(
+    first_frame: usize,
+    left: &[FootState],
+    right: &[FootState],
+    steps: &[Step],
+    fc: Vec<i32>,
+) -> JsValue {
+    let ic: Vec<u32> = steps.iter().map(|s| s.ic as u32).collect();
+    let end: Vec<u32> = steps.iter().map(|s| s.end as u32).collect();
+    let foot: Vec<u8> = steps.iter().map(|s| foot_u8(s.foot)).collect();
     object(&[
-        ("firstFrame", (u.first_frame as f64).into()),
+        ("firstFrame", (first_frame as f64).into()),
         (
             "left",
-            js_sys::Uint8Array::from(&states_u8(&u.left)[..]).into(),
+            js_sys::Uint8Array::from(&states_u8(left)[..]).into(),
         ),
         (
             "right",
-            js_sys::Uint8Array::from(&states_u8(&u.right)[..]).into(),
+            js_sys::Uint8Array::from(&states_u8(right)[..]).into(),
         ),
         ("stepIc", js_sys::Uint32Array::from(&ic[..]).into()),
         ("stepEnd", js_sys::Uint32Array::from(&end[..]).into()),
         ("stepFoot", js_sys::Uint8Array::from(&foot[..]).into()),
+        ("stepFc", js_sys::Int32Array::from(&fc[..]).into()),
     ])
 }
 
 #[wasm_bindgen(js_class = ContactStream)]
 impl JsContactStream {
     /// A streaming detector for a sensor sampled at `rateHz` (20–2000) worn with
-    /// `forwardAxis` forward (default `[0, 0, 1]`).
+    /// `forwardAxis` forward (default `[0, 0, 1]`); `mode` `'causal'` (default) or
+    /// `'offline'`.
     #[wasm_bindgen(constructor)]
     pub fn new(
         #[wasm_bindgen(js_name = rateHz)] rate_hz: f64,
         #[wasm_bindgen(js_name = forwardAxis)] forward_axis_xyz: Option<Vec<f32>>,
+        mode: Option<String>,
     ) -> Result<JsContactStream, JsError> {
         const F: &str = "ContactStream";
         let forward = forward_axis(F, forward_axis_xyz)?;
-        let p = GaitParams {
-            forward_axis: forward,
-            ..GaitParams::default()
-        };
-        StreamingDetector::new(rate_hz, p)
-            .map(JsContactStream)
-            .map_err(|e| js_error(F, e))
+        let fail = |e| js_error(F, e);
+        match mode.as_deref().unwrap_or("causal") {
+            "causal" => CausalDetector::new(
+                rate_hz,
+                CausalParams {
+                    forward_axis: forward,
+                    ..CausalParams::default()
+                },
+            )
+            .map(|d| JsContactStream(Detector::Causal(d)))
+            .map_err(fail),
+            "offline" => StreamingDetector::new(
+                rate_hz,
+                GaitParams {
+                    forward_axis: forward,
+                    ..GaitParams::default()
+                },
+            )
+            .map(|d| JsContactStream(Detector::Offline(d)))
+            .map_err(fail),
+            other => Err(js_error(
+                F,
+                format!("mode must be 'causal' or 'offline', got '{other}'"),
+            )),
+        }
     }
 
     /// Pushes interleaved x, y, z samples (acceleration m/s², angular velocity rad/s);
-    /// returns `{firstFrame, left, right, stepIc, stepEnd, stepFoot}` for the frames that
-    /// became final (often none). A bad chunk is refused whole.
+    /// returns `{firstFrame, left, right, stepIc, stepEnd, stepFoot, stepFc}` for the
+    /// frames that became final (often none) and the steps completed. A bad chunk is
+    /// refused whole.
     #[wasm_bindgen(unchecked_return_type = "ContactUpdate")]
     pub fn push(
         &mut self,
         #[wasm_bindgen(js_name = accXyzMps2)] acc_xyz_mps2: &[f32],
         #[wasm_bindgen(js_name = gyrXyzRadps)] gyr_xyz_radps: &[f32],
     ) -> Result<JsValue, JsError> {
-        self.0
-            .push(acc_xyz_mps2, gyr_xyz_radps)
-            .map(update_object)
-            .map_err(|e| js_error("ContactStream.push", e))
+        let fail = |e| js_error("ContactStream.push", e);
+        match &mut self.0 {
+            Detector::Offline(d) => d.push(acc_xyz_mps2, gyr_xyz_radps).map(update_object),
+            Detector::Causal(d) => d.push(acc_xyz_mps2, gyr_xyz_radps).map(causal_object),
+        }
+        .map_err(fail)
     }
 
     /// Ends the stream: every remaining frame becomes final.
     #[wasm_bindgen(unchecked_return_type = "ContactUpdate")]
     pub fn finish(&mut self) -> Result<JsValue, JsError> {
-        self.0
-            .finish()
-            .map(update_object)
-            .map_err(|e| js_error("ContactStream.finish", e))
+        let fail = |e| js_error("ContactStream.finish", e);
+        match &mut self.0 {
+            Detector::Offline(d) => d.finish().map(update_object),
+            Detector::Causal(d) => d.finish().map(causal_object),
+        }
+        .map_err(fail)
     }
 
     /// How much later input a frame waits for, s.
     #[wasm_bindgen(getter, js_name = latencyS)]
     pub fn latency_s(&self) -> f64 {
-        self.0.latency_s()
+        match &self.0 {
+            Detector::Offline(d) => d.latency_s(),
+            Detector::Causal(d) => d.latency_s(),
+        }
     }
 
     /// Samples pushed so far.
     #[wasm_bindgen(getter)]
     pub fn samples(&self) -> usize {
-        self.0.samples()
+        match &self.0 {
+            Detector::Offline(d) => d.samples(),
+            Detector::Causal(d) => d.samples(),
+        }
     }
 
     /// Frames handed out so far.
     #[wasm_bindgen(getter, js_name = finalFrames)]
     pub fn final_frames(&self) -> usize {
-        self.0.final_frames()
+        match &self.0 {
+            Detector::Offline(d) => d.final_frames(),
+            Detector::Causal(d) => d.final_frames(),
+        }
     }
 }

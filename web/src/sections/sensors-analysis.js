@@ -71,6 +71,7 @@ export function mountLiveAnalysis(st, bridge) {
       ...m.notes.map((n) => h('div', { class: 'warn' }, n)),
     ].filter(Boolean));
     root.dataset.reconstruction = String(m.reconstruction);
+    if (m.contacts) st.contactsLatencyS = m.contactsLatencyS;
     st.showPoseSetup(m, setupText);
   }
 

@@ -71,6 +71,9 @@ export function mountPose(st) {
   function onFrames(m) {
     st.frameCount = m.frames;
     st.totalFrames += m.count;
+    // Frames reconstructed with both feet's contacts known (GCCMR with the live contacts).
+    st.framesWithContacts = (st.framesWithContacts ?? 0) + (m.withContacts ?? 0);
+    st.framesSinceReplay = (st.framesSinceReplay ?? 0) + m.count;
     if (m.fk) {
       received.push(performance.now() - m.arrivalMs);
       if (received.length > LATENCY_KEEP) received.shift();
@@ -94,6 +97,8 @@ export function mountPose(st) {
     }
     contactState.rateHz = m.rateHz;
     contactState.steps = m.steps;
+    // The largest delay of the final states behind the trunk's newest sample.
+    if (m.lagS >= 0 && m.left.length) st.contactsLagMaxS = Math.max(st.contactsLagMaxS ?? 0, m.lagS);
     contactState.dirty = true;
   }
 

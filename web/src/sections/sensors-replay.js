@@ -99,6 +99,9 @@ export function mountReplay(st, bridge) {
       st.replay = replay;
       // The latency figures are this replay's.
       st.latencies.length = 0;
+      st.contactsLagMaxS = 0;
+      st.framesWithContacts = 0;
+      st.framesSinceReplay = 0;
       st.received.length = 0;
       root.dataset.replay = 'running';
       for (const s of streams) {

@@ -175,6 +175,11 @@ export function mountSensors(root, bridge = window.fewimu?.bridge) {
     get received() {
       return st.received.slice();
     },
+    /** The live contacts since the last replay started: the largest delay of their final
+     * states behind the trunk's newest sample (s), and the frames reconstructed with them. */
+    get liveContacts() {
+      return { lagMaxS: st.contactsLagMaxS ?? null, framesWith: st.framesWithContacts ?? 0, frames: st.framesSinceReplay ?? 0, latencyS: st.contactsLatencyS ?? null };
+    },
     get viewer() {
       return st.viewer;
     },

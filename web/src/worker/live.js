@@ -7,8 +7,9 @@
 // the recording) — nothing is held back or dropped here. The analysis runs on the
 // sensors the page assigned to sites: calibrations applied, 25 Hz frames assembled on
 // the sensors' own clocks (FrameAssembler), ground contacts from the lower-trunk sensor
-// (ContactStream: the gait detector sample by sample; a frame whose contacts are not
-// final yet goes as 0 = unreliable), the Reconstruction of a stored knowledge base, and
+// (ContactStream: the causal detector, each frame's states final 0.23 s after it; a
+// 25 Hz frame waits for its contacts — GCCMR with the live contacts — at most 0.5 s past
+// that, then goes as 0 = unreliable), the Reconstruction of a stored knowledge base, and
 // the biometrics estimate of the trunk's last seconds once enough steps were walked.
 // Poses go back as joints × 7 forward kinematics with the arrival time of the bytes that
 // completed their frame, so the page can show the latency to the pose on screen.
@@ -364,6 +365,9 @@ function finishContacts(conn) {
   } catch (err) {
     post({ type: 'note', message: `ground contacts stopped: ${err.message}` });
     return;
+  } finally {
+    // No later contacts will come: the held frames go on as they are.
+    if (a.assembler) reconstructPending(a, true);
   }
   if (a.model && a.stepCount >= 4) biometrics(a);
 }
@@ -385,43 +389,80 @@ function contactUpdate(a, u) {
     tr.firstFinal += cut;
   }
   a.stepCount += u.stepIc.length;
-  if (u.stepIc.length || L.length) post({ type: 'contacts', finalFrames: u.firstFrame + L.length, steps: a.stepCount, left: L, right: R, firstFrame: u.firstFrame, rateHz: tr.rateHz }, [L.buffer, R.buffer]);
+  // How far the final states trail the trunk's newest sample, s.
+  const lagS = (tr.samples - (u.firstFrame + L.length)) / (tr.rateHz || 100);
+  // Frames held for these contacts can be reconstructed now.
+  if (L.length && a.pending?.length) reconstructPending(a);
+  if (u.stepIc.length || L.length) post({ type: 'contacts', finalFrames: u.firstFrame + L.length, lagS, steps: a.stepCount, left: L, right: R, firstFrame: u.firstFrame, rateHz: tr.rateHz }, [L.buffer, R.buffer]);
 }
 
-/** The final contact state at trunk time `tS`, or 0 (unreliable) when not final yet. */
+/** The final contact states at trunk time `tS`; `null` while they are not final yet,
+ * `[0, 0]` (unreliable) where there are none (no trunk stream, or frames long gone). */
 function contactsAt(a, tS) {
   const tr = a.trunk;
-  if (!tr?.clock || !(tr.rateHz > 0)) return [0, 0];
+  if (!a.contacts || !tr?.clock || !(tr.rateHz > 0)) return [0, 0];
   const i = Math.round((tS - tr.clock.t0) * tr.rateHz) + tr.clock.n0 - tr.firstFinal;
-  if (i < 0 || i >= tr.stateL.length) return [0, 0];
+  if (i < 0) return [0, 0];
+  if (i >= tr.stateL.length) return null;
   return [tr.stateL[i], tr.stateR[i]];
 }
+
+/** GCCMR waits for a frame's contacts at most this long past their latency, s: a trunk
+ * stream that stalls does not stop the pose. */
+const CONTACTS_WAIT_S = 0.5;
 
 function frames(a, arrivalMs) {
   const out = a.assembler.drain();
   const d = 1 + 3 * a.siteOrder.length;
   const count = out.length / d;
-  if (!count) return;
+  a.pending ??= [];
+  for (let f = 0; f < count; f++) {
+    a.pending.push({ t: out[f * d], acc: out.slice(f * d + 1, (f + 1) * d), arrivalMs });
+  }
+  reconstructPending(a);
+}
+
+/** Reconstructs the held frames whose contacts are final (GCCMR with the live contacts),
+ * or that waited longer than the contacts' latency plus CONTACTS_WAIT_S (`all`: every
+ * held frame, the trunk's stream having ended). */
+function reconstructPending(a, all = false) {
+  const queue = a.pending;
+  if (!queue?.length) return;
+  const newest = queue[queue.length - 1].t;
+  const wait = (a.trunk?.latencyS ?? 0) + CONTACTS_WAIT_S;
   let pose = null;
   let contacts = [0, 0];
-  let t = 0;
+  let last = null;
+  let count = 0;
+  let withContacts = 0;
   const t0 = performance.now();
-  for (let f = 0; f < count; f++) {
-    t = out[f * d];
-    if (!a.recon) continue;
-    contacts = contactsAt(a, t);
-    const acc = Float32Array.from(out.subarray(f * d + 1, (f + 1) * d));
-    try {
-      pose = a.recon.push(acc, Uint8Array.from(contacts));
-    } catch (err) {
-      post({ type: 'note', message: `reconstruction stopped: ${err.message}` });
-      a.recon.free();
-      a.recon = null;
-      pose = null;
+  while (queue.length) {
+    const fr = queue[0];
+    let c = contactsAt(a, fr.t);
+    if (!c) {
+      if (!all && newest - fr.t < wait) break;
+      c = [0, 0];
+    }
+    queue.shift();
+    last = fr;
+    count++;
+    contacts = c;
+    if (c[0] && c[1]) withContacts++;
+    if (a.recon) {
+      try {
+        pose = a.recon.push(fr.acc, Uint8Array.from(c));
+      } catch (err) {
+        post({ type: 'note', message: `reconstruction stopped: ${err.message}` });
+        a.recon.free();
+        a.recon = null;
+        pose = null;
+      }
     }
     a.frames++;
   }
-  const msg = { type: 'frames', count, frames: a.frames, timeS: t, arrivalMs, contacts, workMs: performance.now() - t0, lagMs: lagMs(arrivalMs) };
+  if (!count) return;
+  const arrivalMs = last.arrivalMs;
+  const msg = { type: 'frames', count, frames: a.frames, timeS: last.t, arrivalMs, contacts, withContacts, pending: queue.length, workMs: performance.now() - t0, lagMs: lagMs(arrivalMs) };
   const transfer = [];
   if (pose && a.skeleton) {
     const m = fewimu.reconstructionMotion(a.skeleton, pose, FRAME_RATE_HZ);
@@ -430,7 +471,7 @@ function frames(a, arrivalMs) {
     transfer.push(msg.fk.buffer);
   }
   // The last frame's calibrated accelerations, for the readout.
-  msg.acc = Float32Array.from(out.subarray((count - 1) * d + 1, count * d));
+  msg.acc = last.acc;
   transfer.push(msg.acc.buffer);
   post(msg, transfer);
 }
