@@ -78,9 +78,24 @@ export function runContacts(fewimu, lowerBack, now, { samples = CONTACTS_SAMPLES
     'wasm preprocessAcc (same input)': () => fewimu.preprocessAcc(acc, rateHz),
   };
   const rows = [];
+  const baselineMs = {};
   for (const [name, fn] of Object.entries(baselines)) {
-    const baselineMs = time(fn, now, { runs, warmup: 1 });
-    rows.push({ group, baseline: `${name}: ${perS(baselineMs)}`, baselineMs, fewimuMs: detectMs, ratio: detectMs / baselineMs });
+    baselineMs[name] = time(fn, now, { runs, warmup: 1 });
+    rows.push({ group, baseline: `${name}: ${perS(baselineMs[name])}`, baselineMs: baselineMs[name], fewimuMs: detectMs, ratio: detectMs / baselineMs[name] });
+  }
+  // The causal (live) detector: batch, and as a live worker feeds it (10 samples, 0.1 s,
+  // per push).
+  const causalMs = time(() => fewimu.detectContacts(rateHz, acc, gyr, 'causal', XSENS_LOWER_BACK).free(), now, { runs, warmup: 1 });
+  const streamMs = time(() => {
+    const s = new fewimu.ContactStream(rateHz, XSENS_LOWER_BACK);
+    for (let i = 0; i < samples; i += 10) s.push(acc.subarray(3 * i, 3 * Math.min(samples, i + 10)), gyr.subarray(3 * i, 3 * Math.min(samples, i + 10)));
+    s.finish();
+    s.free();
+  }, now, { runs: Math.min(runs, 3), warmup: 0 });
+  for (const [name, ms] of [[`detectContacts causal (final after 0.23 s): ${perS(causalMs)}`, causalMs], [`ContactStream causal, 10 samples per push: ${perS(streamMs)}`, streamMs]]) {
+    for (const [b, bms] of Object.entries(baselineMs)) {
+      rows.push({ group: name, baseline: `${b}: ${perS(bms)}`, baselineMs: bms, fewimuMs: ms, ratio: ms / bms });
+    }
   }
   return rows;
 }

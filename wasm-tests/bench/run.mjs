@@ -169,12 +169,16 @@ if (trial.every((f) => existsSync(f)) && existsSync(join(ROOT, 'web/dist/index.h
     return realTimeChunks(encodeTiled(fewimu, s, 'xbus', 1), (s.counter[s.n - 1] + 1) / s.rateHz);
   });
   const seconds = 30;
+  const olng = await runSensorsLatency({ openSite, installFakeSerial, streams: streams.map((s) => s.slice()), seconds, method: 'olng' });
   const lat = await runSensorsLatency({ openSite, installFakeSerial, streams, seconds });
   console.log(`\nlive sensors end to end in headless Chromium ${lat.version}: 3 fake serial ports (Voisard 1-1 lower back, left and right foot, Xbus at 100 Hz) fed in real time for ${seconds} s,`);
-  console.log(`  setup G [1 2 5], GCCMR, a base of 16 motions of the default image (mirrored); latency from the bytes' arrival to the pose on screen over the last ${lat.n} poses:`);
-  console.log(`  median ${lat.median.toFixed(1)} ms, p95 ${lat.p95.toFixed(1)} ms (aim ≤ 100 ms); ${lat.frames} frames reconstructed`);
-  console.log(`  of which bytes → pose message on the main thread (decode, frames, reconstruction, FK in the live worker): median ${lat.receivedMedian.toFixed(1)} ms, p95 ${lat.receivedP95.toFixed(1)} ms;`);
+  console.log(`  setup G [1 2 5], a base of 16 motions of the default image (mirrored); latency from the bytes' arrival to the pose on screen over the last ${lat.n} poses:`);
+  console.log(`  GCCMR (each frame waits for its live contacts): median ${lat.median.toFixed(1)} ms, p95 ${lat.p95.toFixed(1)} ms; ${lat.frames} frames reconstructed`);
+  console.log(`  OLNG (no contacts, the same run's baseline): median ${olng.median.toFixed(1)} ms, p95 ${olng.p95.toFixed(1)} ms (aim ≤ 100 ms); GCCMR / OLNG ${(lat.median / olng.median).toFixed(2)}× at the median`);
+  console.log(`  of which bytes → pose message on the main thread (decode, frames, contacts, reconstruction, FK in the live worker): GCCMR median ${lat.receivedMedian.toFixed(1)} ms, p95 ${lat.receivedP95.toFixed(1)} ms; OLNG ${olng.receivedMedian.toFixed(1)} / ${olng.receivedP95.toFixed(1)} ms;`);
   console.log(`  the rest waits for the next animation frame: median frame interval ${lat.frameMs.toFixed(0)} ms at quality ${lat.quality} (WebGL on the CPU: SwiftShader)`);
+  const lc = lat.contacts;
+  console.log(`  ground contacts of the lower-back sensor (causal detector): final ${lc.latencyS?.toFixed(2)} s after the sample; ${lc.framesWith} of ${lc.frames} frames reconstructed with both feet's contacts known`);
 } else {
   console.log('\n(live sensors end to end skipped: needs the Voisard trial 1-1 in FEWIMU_DATA and web/dist)');
 }

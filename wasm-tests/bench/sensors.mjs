@@ -142,7 +142,7 @@ export function runSensorsDecode(fewimu, lowerBack, now, { runs = 5 } = {}) {
  * {median, p95, n, frames, receivedMedian, receivedP95 (bytes → the pose's message on the
  * main thread, before drawing), frameMs (median animation-frame interval), quality}.
  */
-export async function runSensorsLatency({ openSite, installFakeSerial, streams, seconds = 30 }) {
+export async function runSensorsLatency({ openSite, installFakeSerial, streams, seconds = 30, method = 'gccmr' }) {
   const site = await openSite({ viewport: { width: 1280, height: 900 } });
   try {
     await site.context.addInitScript(installFakeSerial);
@@ -153,6 +153,7 @@ export async function runSensorsLatency({ openSite, installFakeSerial, streams, 
     await page.evaluate((q) => window.fewimu.bridge.call('reconstructionBuild', { query: `${q} LIMIT 16`, name: 'bench', mirror: true }), opts.defaultQuery);
     await page.evaluate(() => window.fewimu.sections.sensors.reloadBases('bench'));
     await page.waitForFunction(() => document.querySelector('#ss-base').value === 'bench', null, { timeout: 60_000 });
+    await page.selectOption('#ss-method', method);
     const sites = ['trunk', 'lankle', 'rankle'];
     for (let k = 0; k < streams.length; k++) {
       await page.selectOption('#ss-protocol', 'xbus');
@@ -192,10 +193,11 @@ export async function runSensorsLatency({ openSite, installFakeSerial, streams, 
       requestAnimationFrame(f);
     }));
     const frames = await page.evaluate(() => window.fewimu.sections.sensors.frames);
+    const contacts = await page.evaluate(() => window.fewimu.sections.sensors.liveContacts);
     const xs = lat.slice().sort((a, b) => a - b);
     const q = (p) => xs[Math.min(xs.length - 1, Math.round(p * (xs.length - 1)))];
     const r = (p) => got[Math.min(got.length - 1, Math.round(p * (got.length - 1)))];
-    return { median: q(0.5), p95: q(0.95), n: xs.length, frames, receivedMedian: r(0.5), receivedP95: r(0.95), frameMs, quality, version: await site.browser.version() };
+    return { median: q(0.5), p95: q(0.95), n: xs.length, frames, receivedMedian: r(0.5), receivedP95: r(0.95), frameMs, quality, contacts, version: await site.browser.version() };
   } finally {
     await site.close();
   }

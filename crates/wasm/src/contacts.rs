@@ -631,8 +631,8 @@ pub fn evaluate_contacts(
 pub struct JsContactStream(Detector);
 
 enum Detector {
-    Offline(StreamingDetector),
-    Causal(CausalDetector),
+    Offline(Box<StreamingDetector>),
+    Causal(Box<CausalDetector>),
 }
 
 fn update_object(u: StreamUpdate) -> JsValue {
@@ -698,7 +698,7 @@ impl JsContactStream {
                     ..CausalParams::default()
                 },
             )
-            .map(|d| JsContactStream(Detector::Causal(d)))
+            .map(|d| JsContactStream(Detector::Causal(Box::new(d))))
             .map_err(fail),
             "offline" => StreamingDetector::new(
                 rate_hz,
@@ -707,7 +707,7 @@ impl JsContactStream {
                     ..GaitParams::default()
                 },
             )
-            .map(|d| JsContactStream(Detector::Offline(d)))
+            .map(|d| JsContactStream(Detector::Offline(Box::new(d))))
             .map_err(fail),
             other => Err(js_error(
                 F,

@@ -212,6 +212,8 @@ function configure(p) {
     let motion = null;
     try {
       const method = p.method ?? 'gccmr';
+      // Only GCCMR uses the contacts: OLNG frames never wait for them.
+      a.waitForContacts = method === 'gccmr';
       const first = new fewimu.Reconstruction(base.kb, a.setup, method, p.options ?? {});
       a.kdBuildMs = first.kdBuildMs;
       motion = fewimu.readBvh(new TextEncoder().encode(base.skeletonBvh));
@@ -439,6 +441,7 @@ function reconstructPending(a, all = false) {
   while (queue.length) {
     const fr = queue[0];
     let c = contactsAt(a, fr.t);
+    if (!c && !a.waitForContacts) c = [0, 0];
     if (!c) {
       if (!all && newest - fr.t < wait) break;
       c = [0, 0];
