@@ -177,6 +177,14 @@ test('the dissertation method: its states and steps are the CLI’s, the spectro
   assert.match(await page.textContent('#an-facts'), /dissertation method/);
   const spectro = await plotPixels(page, 'an-spectrogram', [[0xfd, 0xe7, 0x25]]);
   assert.ok(spectro.counts[0] > 200, `strong points: ${spectro.counts}`);
+  // The causal (live) detector: the CLI's --stream figures.
+  assert.equal(await runWith(page, () => page.selectOption('#an-method', 'causal')), 'ready', await page.textContent('#an-error'));
+  const causal = cli('contacts', 'detect', IMU, '--stream', '--forward', '0,0,-1', '--json');
+  assert.ok(causal.latency_s > 0 && causal.latency_s <= 0.25, JSON.stringify(causal.latency_s));
+  assert.ok(causal.steps.filter((x) => x.fc_s !== null).length > 0.8 * causal.steps.length, 'toe-offs in most steps');
+  assert.equal(Number((await card(page, 'steps')).value), causal.steps.length);
+  assert.equal(Number((await card(page, 'reliable')).value), causal.reliable_frames_pct);
+  assert.match(await page.textContent('#an-facts'), /causal \(live\) detector, final after 0\.23 s/);
   await runWith(page, () => page.selectOption('#an-method', 'gait'));
   // A custom forward axis equal to the preset gives the same figures.
   const before = (await card(page, 'lr')).value;

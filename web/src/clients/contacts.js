@@ -25,7 +25,7 @@
  * @typedef {object} ContactsPayload
  * @property {ImuSource} source  a file's bytes are best listed in `transfer`
  * @property {{text: string, name: string}} [labels]  a Voisard `<s>-<t>.json`: the ground truth
- * @property {'gait' | 'dissertation'} [method]
+ * @property {'gait' | 'causal' | 'dissertation'} [method]
  * @property {number[] | 'auto'} [forwardAxis]  the trunk sensor's forward axis, or by its mounting
  * @property {number} [floorDb]  the spectrogram's floor (−20 dB)
  */

@@ -45,6 +45,7 @@ export function mountAnalysis(root, bridge = window.fewimu?.bridge) {
   // ---- detector
   const methodSel = h('select', { id: 'an-method', 'aria-label': 'method' },
     h('option', { value: 'gait', title: 'heel-strike transients, left/right from the sway (the default)' }, 'step detector'),
+    h('option', { value: 'causal', title: 'the live detector: every frame final 0.23 s after it, toe-offs detected' }, 'causal (live)'),
     h('option', { value: 'dissertation', title: 'cycles from the clusters of the reassigned spectrogram, left/right from the yaw rate' }, 'dissertation §3.3'));
   const axisSel = h('select', { id: 'an-axis', 'aria-label': 'forward axis' }, ...Object.entries(AXES).map(([k, v]) => h('option', { value: k }, v.label)));
   const custom = ['x', 'y', 'z'].map((c, i) => h('input', { type: 'number', step: 'any', value: i === 2 ? 1 : 0, id: `an-axis-${c}`, 'aria-label': `forward axis ${c}` }));
@@ -185,7 +186,7 @@ export function mountAnalysis(root, bridge = window.fewimu?.bridge) {
       `${r.frames.toLocaleString('en')} samples`,
       r.filledValues ? `${r.missingSamples ? `${r.missingSamples.toLocaleString('en')} samples lost in transmission, ` : ''}${r.filledValues.toLocaleString('en')} values interpolated` : 'no gaps',
       `forward ${axisText(r.forwardAxis)}${axisSel.value === 'auto' ? ' (auto)' : ''}`,
-      r.method === 'gait' ? 'step detector' : 'dissertation method',
+      { gait: 'step detector', causal: 'causal (live) detector, final after 0.23 s', dissertation: 'dissertation method' }[r.method] ?? r.method,
     ];
     if (r.truth) parts.push(h('span', { class: 'badge real' }, `ground truth: ${r.truth.name}`));
     if (r.signal.decimated > 1) parts.push(`input drawn as a min/max envelope of ${r.signal.decimated} samples`);

@@ -141,7 +141,7 @@ export function spectrogramPoints(times, freqs, dbs, { maxHz = MAX_PLOT_HZ, max 
 
 /**
  * Runs the detector. payload: `{source: {kind: 'file', bytes, name} | {kind: 'db', table,
- * id}, labels?: {text, name}, method: 'gait' | 'dissertation', forwardAxis: [x, y, z] |
+ * id}, labels?: {text, name}, method: 'gait' | 'causal' | 'dissertation', forwardAxis: [x, y, z] |
  * 'auto', floorDb?}`. Returns `{result, buffers}`.
  */
 export function analyse(db, fewimu, { source, labels, method = 'gait', forwardAxis = 'auto', floorDb = -20 }, ctx) {
