@@ -3,17 +3,10 @@
 //! `cargo run --release -p fewimu-contacts --example causal_sweep -- DIR 1 2 3 4 5`
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
+mod dev;
+
 use fewimu_contacts::eval::{score, Counts, Reference};
 use fewimu_contacts::{detect_causal, CausalParams, TrunkImu};
-
-fn pairs(s: &str) -> Vec<(usize, usize)> {
-    let v: Vec<usize> = s
-        .split(|c: char| !c.is_ascii_digit())
-        .filter(|t| !t.is_empty())
-        .map(|t| t.parse().unwrap())
-        .collect();
-    v.chunks(2).map(|c| (c[0], c[1])).collect()
-}
 
 fn main() {
     let args: Vec<String> = std::env::args().collect();
@@ -21,30 +14,8 @@ fn main() {
     let mut trials = Vec::new();
     for s in &args[2..] {
         for t in 1..=2 {
-            let text = std::fs::read_to_string(dir.join(format!("{s}-{t}_lb.txt"))).unwrap();
-            let (mut acc, mut gyr) = (Vec::new(), Vec::new());
-            for line in text.lines().skip(2) {
-                let v: Vec<f32> = line
-                    .split('\t')
-                    .map(|x| x.trim().parse().unwrap_or(0.0))
-                    .collect();
-                if v.len() < 7 {
-                    continue;
-                }
-                acc.extend_from_slice(&v[1..4]);
-                gyr.extend_from_slice(&v[4..7]);
-            }
-            let j = std::fs::read_to_string(dir.join(format!("{s}-{t}.json"))).unwrap();
-            let get = |k: &str| {
-                let a = j.find(k).unwrap();
-                let b = a + j[a..].find(']').unwrap();
-                let c = if k.ends_with("Events") {
-                    a + j[a..].find("]]").unwrap()
-                } else {
-                    b
-                };
-                pairs(&j[a..c])
-            };
+            let (acc, gyr, j) = dev::voisard_trial(dir, s, t);
+            let get = |k: &str| dev::label_pairs(&j, k);
             let tb = get("TrialBoundaries")[0];
             let r = Reference::from_swings(
                 acc.len() / 3,

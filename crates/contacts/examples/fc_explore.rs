@@ -3,6 +3,8 @@
 //! `cargo run --release -p fewimu-contacts --example fc_explore -- DIR 1 2 3 4 5`
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
+mod dev;
+
 use fewimu_contacts::trunk::body_signals;
 use fewimu_contacts::TrunkImu;
 
@@ -19,15 +21,6 @@ fn smooth(x: &[f64], sigma: f64, r: usize) -> Vec<f64> {
                 .sum()
         })
         .collect()
-}
-
-fn pairs(s: &str) -> Vec<(usize, usize)> {
-    let v: Vec<usize> = s
-        .split(|c: char| !c.is_ascii_digit())
-        .filter(|t| !t.is_empty())
-        .map(|t| t.parse().unwrap())
-        .collect();
-    v.chunks(2).map(|c| (c[0], c[1])).collect()
 }
 
 fn main() {
@@ -49,27 +42,8 @@ fn main() {
     let mut offsets = Vec::new();
     for s in &args[2..] {
         for t in 1..=2 {
-            let base = dir.join(format!("{s}-{t}"));
-            let text =
-                std::fs::read_to_string(base.with_file_name(format!("{s}-{t}_lb.txt"))).unwrap();
-            let (mut acc, mut gyr) = (Vec::new(), Vec::new());
-            for line in text.lines().skip(2) {
-                let v: Vec<f32> = line
-                    .split('\t')
-                    .map(|x| x.trim().parse().unwrap_or(0.0))
-                    .collect();
-                if v.len() < 7 {
-                    continue;
-                }
-                acc.extend_from_slice(&v[1..4]);
-                gyr.extend_from_slice(&v[4..7]);
-            }
-            let j = std::fs::read_to_string(base.with_file_name(format!("{s}-{t}.json"))).unwrap();
-            let get = |k: &str| {
-                let a = j.find(k).unwrap();
-                let b = a + j[a..].find("]]").unwrap();
-                pairs(&j[a..b])
-            };
+            let (acc, gyr, j) = dev::voisard_trial(dir, s, t);
+            let get = |k: &str| dev::label_pairs(&j, k);
             let (lf, rf) = (get("LeftFootEvents"), get("RightFootEvents"));
             let imu = TrunkImu::new(100.0, &acc, &gyr).unwrap();
             let b = body_signals(&imu, [0.0, 0.0, -1.0], 2.0);

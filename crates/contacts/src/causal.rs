@@ -46,7 +46,8 @@ use std::collections::VecDeque;
 use crate::error::{Error, Result};
 use crate::filters::BLOCK;
 use crate::states::{Contacts, Foot, FootState, Step};
-use crate::trunk::TrunkImu;
+use crate::stream::StreamUpdate;
+use crate::trunk::{body_axes, dot, norm3, TrunkImu};
 
 /// How the end of double support is found.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -137,23 +138,9 @@ impl Default for CausalParams {
 impl CausalParams {
     /// Checks every parameter.
     pub fn check(&self) -> Result<()> {
-        let bad = |name, value: f64, expected| {
-            Err(Error::OutOfRange {
-                name,
-                value,
-                expected,
-            })
-        };
-        let f = self.forward_axis.map(f64::from);
-        let fnorm = (f[0] * f[0] + f[1] * f[1] + f[2] * f[2]).sqrt();
-        if !(fnorm.is_finite() && fnorm > 1e-6) {
-            return bad(
-                "forward_axis",
-                fnorm,
-                "a non-zero, finite sensor-frame vector",
-            );
-        }
-        for (name, v) in [
+        let bad = crate::check::out_of_range;
+        crate::check::forward_axis(self.forward_axis)?;
+        crate::check::positive(&[
             ("gravity_window_s", self.gravity_window_s),
             ("smooth_sigma_s", self.smooth_sigma_s),
             ("norm_back_s", self.norm_back_s),
@@ -165,11 +152,7 @@ impl CausalParams {
             ("min_rms_mps3", self.min_rms_mps3),
             ("fc_max_s", self.fc_max_s),
             ("step_overrun", self.step_overrun),
-        ] {
-            if !(v.is_finite() && v > 0.0 && v <= 60.0) {
-                return bad(name, v, "a finite value > 0 and ≤ 60");
-            }
-        }
+        ])?;
         for (name, v) in [
             ("smooth_radius_s", self.smooth_radius_s),
             ("peak_ahead_s", self.peak_ahead_s),
@@ -313,6 +296,9 @@ impl History {
     }
 }
 
+/// What an all-zero gyroscope is called at a stream's start.
+const FIRST_SECOND: &str = "zero throughout the first second";
+
 /// A step being built.
 #[derive(Debug, Clone, Copy)]
 struct Open {
@@ -334,20 +320,8 @@ struct Open {
     decided: bool,
 }
 
-/// Frames and steps that became final in one push.
-#[derive(Debug, Clone, Default, PartialEq)]
-pub struct CausalUpdate {
-    /// Index of the first frame in `left` / `right`.
-    pub first_frame: usize,
-    /// Left-foot states of the new final frames.
-    pub left: Vec<FootState>,
-    /// Right-foot states of the new final frames.
-    pub right: Vec<FootState>,
-    /// Whether each new final frame stands still.
-    pub stationary: Vec<bool>,
-    /// Steps completed since the last push (their end and final contact known).
-    pub steps: Vec<Step>,
-}
+/// Frames and steps that became final in one push (the streaming forms share it).
+pub type CausalUpdate = StreamUpdate;
 
 /// The causal detector, fed as samples arrive.
 #[derive(Debug, Clone)]
@@ -398,15 +372,7 @@ impl CausalDetector {
     /// A detector for a sensor sampled at `rate_hz`.
     pub fn new(rate_hz: f64, params: CausalParams) -> Result<Self> {
         params.check()?;
-        if !(rate_hz.is_finite()
-            && (crate::trunk::MIN_RATE_HZ..=crate::trunk::MAX_RATE_HZ).contains(&rate_hz))
-        {
-            return Err(Error::OutOfRange {
-                name: "rate_hz",
-                value: rate_hz,
-                expected: "20 to 2000 Hz (the rate the recording was made at)",
-            });
-        }
+        crate::check::rate(rate_hz)?;
         let d = Delays::new(&params, rate_hz);
         let sigma = params.smooth_sigma_s * rate_hz;
         let r = d.radius as isize;
@@ -473,7 +439,7 @@ impl CausalDetector {
     /// returns what became final. A bad chunk is refused whole (nothing of it is kept),
     /// with the sample index counted from the stream's start.
     pub fn push(&mut self, acc_xyz_mps2: &[f32], gyr_xyz_radps: &[f32]) -> Result<CausalUpdate> {
-        check_chunk(
+        crate::check::chunk(
             self.n + self.first_acc.len() / 3,
             acc_xyz_mps2,
             gyr_xyz_radps,
@@ -490,7 +456,9 @@ impl CausalDetector {
                 ..CausalUpdate::default()
             });
         }
-        if let Err(e) = check_start(&self.first_acc, &self.first_gyr) {
+        if let Err(e) =
+            crate::check::gyroscope_and_gravity(&self.first_acc, &self.first_gyr, FIRST_SECOND)
+        {
             let keep = self.first_acc.len() - acc_xyz_mps2.len();
             self.first_acc.truncate(keep);
             self.first_gyr.truncate(keep);
@@ -523,7 +491,7 @@ impl CausalDetector {
             }
         }
         if !self.checked {
-            check_start(&self.first_acc, &self.first_gyr)?;
+            crate::check::gyroscope_and_gravity(&self.first_acc, &self.first_gyr, FIRST_SECOND)?;
             self.checked = true;
             let (acc, gyr) = (
                 std::mem::take(&mut self.first_acc),
@@ -612,18 +580,7 @@ impl CausalDetector {
     /// The body-frame signals of one new sample.
     fn sample(&mut self, a: [f64; 3], w: [f64; 3]) {
         let g = [0, 1, 2].map(|c| self.gravity[c].push(a[c]));
-        let gn = norm3(g).max(1e-9);
-        let up = g.map(|c| c / gn);
-        let f0 = self.forward;
-        let along = dot(f0, up);
-        let mut fwd = [
-            f0[0] - along * up[0],
-            f0[1] - along * up[1],
-            f0[2] - along * up[2],
-        ];
-        let fnorm = norm3(fwd).max(1e-12);
-        fwd = fwd.map(|c| c / fnorm);
-        let left = cross(up, fwd);
+        let [up, fwd, left] = body_axes(g, self.forward);
         let d = [a[0] - g[0], a[1] - g[1], a[2] - g[2]];
         self.vertical.push(dot(d, up));
         self.forward_acc.push(dot(d, fwd));
@@ -916,51 +873,6 @@ fn merge(a: &mut CausalUpdate, b: CausalUpdate) {
     a.steps.extend(b.steps);
 }
 
-/// The checks of a stream's first second: a gyroscope that is there, gravity in m/s².
-fn check_start(acc: &[f32], gyr: &[f32]) -> Result<()> {
-    if gyr.iter().all(|&x| x == 0.0) {
-        return Err(Error::MissingGyroscope("zero throughout the first second"));
-    }
-    let n = (acc.len() / 3).max(1);
-    let mean_mps2 = acc
-        .chunks_exact(3)
-        .map(|a| norm3([a[0] as f64, a[1] as f64, a[2] as f64]))
-        .sum::<f64>()
-        / n as f64;
-    if !(6.0..=14.0).contains(&mean_mps2) {
-        return Err(Error::NoGravity { mean_mps2 });
-    }
-    Ok(())
-}
-
-fn check_chunk(base: usize, acc: &[f32], gyr: &[f32]) -> Result<()> {
-    for (channel, v) in [("acceleration", acc), ("gyroscope", gyr)] {
-        if v.len() % 3 != 0 {
-            return Err(Error::NotXyz {
-                channel,
-                values: v.len(),
-            });
-        }
-    }
-    if acc.len() != gyr.len() {
-        return Err(Error::LengthMismatch {
-            acc: acc.len() / 3,
-            gyr: gyr.len() / 3,
-        });
-    }
-    for (channel, v) in [("acceleration", acc), ("gyroscope", gyr)] {
-        if let Some(i) = v.iter().position(|x| !x.is_finite()) {
-            return Err(Error::NotFiniteChannel {
-                channel,
-                sample: base + i / 3,
-                axis: i % 3,
-                value: v[i],
-            });
-        }
-    }
-    Ok(())
-}
-
 /// Runs the causal detector over a whole recording (exactly what the stream gives).
 pub fn detect_causal(imu: &TrunkImu<'_>, params: &CausalParams) -> Result<Contacts> {
     let mut d = CausalDetector::new(imu.rate_hz(), *params)?;
@@ -985,20 +897,4 @@ pub fn contacts_from(rate_hz: f64, u: CausalUpdate) -> Contacts {
         stationary: u.stationary,
         key_frames,
     }
-}
-
-fn dot(a: [f64; 3], b: [f64; 3]) -> f64 {
-    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
-}
-
-fn cross(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
-    [
-        a[1] * b[2] - a[2] * b[1],
-        a[2] * b[0] - a[0] * b[2],
-        a[0] * b[1] - a[1] * b[0],
-    ]
-}
-
-fn norm3(a: [f64; 3]) -> f64 {
-    dot(a, a).sqrt()
 }

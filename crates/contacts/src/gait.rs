@@ -38,7 +38,7 @@
 //! on the shared Voisard subjects 1–10 and Mobilise-D HA_001 / MS_001 — the only data
 //! here; see the crate's evaluation docs for the figures and for what was not tuned.
 
-use crate::error::{Error, Result};
+use crate::error::Result;
 use crate::filters::{derivative, gaussian, window_mean, window_rms};
 use crate::states::{states_from_steps, stationary_frames, Contacts, Foot, Step, StepFill};
 use crate::trunk::{body_signals, BodySignals, TrunkImu};
@@ -109,23 +109,9 @@ impl Default for GaitParams {
 impl GaitParams {
     /// Checks every parameter.
     pub fn check(&self) -> Result<ValidGaitParams> {
-        let bad = |name, value: f64, expected| {
-            Err(Error::OutOfRange {
-                name,
-                value,
-                expected,
-            })
-        };
-        let f = self.forward_axis.map(f64::from);
-        let fnorm = (f[0] * f[0] + f[1] * f[1] + f[2] * f[2]).sqrt();
-        if !(fnorm.is_finite() && fnorm > 1e-6) {
-            return bad(
-                "forward_axis",
-                fnorm,
-                "a non-zero, finite sensor-frame vector",
-            );
-        }
-        let positive = [
+        let bad = crate::check::out_of_range;
+        crate::check::forward_axis(self.forward_axis)?;
+        crate::check::positive(&[
             ("gravity_window_s", self.gravity_window_s),
             ("smooth_sigma_s", self.smooth_sigma_s),
             ("norm_back_s", self.norm_back_s),
@@ -135,12 +121,7 @@ impl GaitParams {
             ("still_window_s", self.still_window_s),
             ("still_threshold_mps2", self.still_threshold_mps2),
             ("min_rms_mps3", self.min_rms_mps3),
-        ];
-        for (name, v) in positive {
-            if !(v.is_finite() && v > 0.0 && v <= 60.0) {
-                return bad(name, v, "a finite value > 0 and ≤ 60");
-            }
-        }
+        ])?;
         if !(self.norm_ahead_s.is_finite() && (0.0..=60.0).contains(&self.norm_ahead_s)) {
             return bad("norm_ahead_s", self.norm_ahead_s, "0 to 60 s");
         }

@@ -19,6 +19,7 @@
 
 pub mod baseline;
 pub mod causal;
+mod check;
 pub mod dissertation;
 mod error;
 pub mod eval;

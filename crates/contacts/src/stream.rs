@@ -10,7 +10,7 @@
 //! recordings); the latency is the lookahead (7.2 s with the defaults: one
 //! longest step per step that votes ahead, plus the analysis windows).
 
-use crate::error::{Error, Result};
+use crate::error::Result;
 use crate::filters::BLOCK;
 use crate::gait::{detect, GaitParams, ValidGaitParams};
 use crate::states::{FootState, Step};
@@ -25,7 +25,10 @@ pub struct StreamUpdate {
     pub left: Vec<FootState>,
     /// Right-foot states of the new final frames.
     pub right: Vec<FootState>,
-    /// Steps whose initial contact is among the new final frames.
+    /// Whether each new final frame stands still.
+    pub stationary: Vec<bool>,
+    /// The steps handed out: here those whose initial contact is among the new final
+    /// frames; in [`crate::causal`] those completed (their end and final contact known).
     pub steps: Vec<Step>,
 }
 
@@ -45,15 +48,7 @@ impl StreamingDetector {
     /// A detector for a sensor sampled at `rate_hz`.
     pub fn new(rate_hz: f64, params: GaitParams) -> Result<Self> {
         let params = params.check()?;
-        if !(rate_hz.is_finite()
-            && (crate::trunk::MIN_RATE_HZ..=crate::trunk::MAX_RATE_HZ).contains(&rate_hz))
-        {
-            return Err(Error::OutOfRange {
-                name: "rate_hz",
-                value: rate_hz,
-                expected: "20 to 2000 Hz (the rate the recording was made at)",
-            });
-        }
+        crate::check::rate(rate_hz)?;
         Ok(Self {
             params,
             rate_hz,
@@ -105,31 +100,7 @@ impl StreamingDetector {
     }
 
     fn append(&mut self, acc: &[f32], gyr: &[f32]) -> Result<()> {
-        for (channel, v) in [("acceleration", acc), ("gyroscope", gyr)] {
-            if v.len() % 3 != 0 {
-                return Err(Error::NotXyz {
-                    channel,
-                    values: v.len(),
-                });
-            }
-        }
-        if acc.len() != gyr.len() {
-            return Err(Error::LengthMismatch {
-                acc: acc.len() / 3,
-                gyr: gyr.len() / 3,
-            });
-        }
-        let base = self.samples();
-        for (channel, v) in [("acceleration", acc), ("gyroscope", gyr)] {
-            if let Some(i) = v.iter().position(|x| !x.is_finite()) {
-                return Err(Error::NotFiniteChannel {
-                    channel,
-                    sample: base + i / 3,
-                    axis: i % 3,
-                    value: v[i],
-                });
-            }
-        }
+        crate::check::chunk(self.samples(), acc, gyr)?;
         self.acc.extend_from_slice(acc);
         self.gyr.extend_from_slice(gyr);
         Ok(())
@@ -155,6 +126,7 @@ impl StreamingDetector {
             first_frame: self.done,
             left: c.left[a..b].to_vec(),
             right: c.right[a..b].to_vec(),
+            stationary: c.stationary[a..b].to_vec(),
             steps: c
                 .steps
                 .iter()

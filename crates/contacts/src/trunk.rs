@@ -42,13 +42,7 @@ impl<'a> TrunkImu<'a> {
     /// Checks a recording: the rate, the shapes, every value finite, a gyroscope that is
     /// there, and gravity in m/s². Errors name the channel and the sample.
     pub fn new(rate_hz: f64, acc_xyz_mps2: &'a [f32], gyr_xyz_radps: &'a [f32]) -> Result<Self> {
-        if !(rate_hz.is_finite() && (MIN_RATE_HZ..=MAX_RATE_HZ).contains(&rate_hz)) {
-            return Err(Error::OutOfRange {
-                name: "rate_hz",
-                value: rate_hz,
-                expected: "20 to 2000 Hz (the rate the recording was made at)",
-            });
-        }
+        crate::check::rate(rate_hz)?;
         for (channel, v) in [("acceleration", acc_xyz_mps2), ("gyroscope", gyr_xyz_radps)] {
             if v.len() % 3 != 0 {
                 return Err(Error::NotXyz {
@@ -83,17 +77,7 @@ impl<'a> TrunkImu<'a> {
                 });
             }
         }
-        if gyr_xyz_radps.iter().all(|&x| x == 0.0) {
-            return Err(Error::MissingGyroscope("zero throughout"));
-        }
-        let mean_mps2 = acc_xyz_mps2
-            .chunks_exact(3)
-            .map(|a| norm3([a[0] as f64, a[1] as f64, a[2] as f64]))
-            .sum::<f64>()
-            / na as f64;
-        if !(6.0..=14.0).contains(&mean_mps2) {
-            return Err(Error::NoGravity { mean_mps2 });
-        }
+        crate::check::gyroscope_and_gravity(acc_xyz_mps2, gyr_xyz_radps, "zero throughout")?;
         Ok(Self {
             rate_hz,
             acc: acc_xyz_mps2,
@@ -171,16 +155,7 @@ pub fn body_signals(
     };
     for (i, (a, g)) in acc.iter().zip(&mean).enumerate() {
         let gn = norm3(*g);
-        let up = g.map(|c| c / gn);
-        let along = dot(f0, up);
-        let mut fwd = [
-            f0[0] - along * up[0],
-            f0[1] - along * up[1],
-            f0[2] - along * up[2],
-        ];
-        let fn_ = norm3(fwd).max(1e-12);
-        fwd = fwd.map(|c| c / fn_);
-        let left = cross(up, fwd);
+        let [up, fwd, left] = body_axes(*g, f0);
         let d = [a[0] - g[0], a[1] - g[1], a[2] - g[2]];
         let w = &imu.gyr[3 * i..3 * i + 3];
         let w = [w[0] as f64, w[1] as f64, w[2] as f64];
@@ -194,11 +169,29 @@ pub fn body_signals(
     out
 }
 
-fn dot(a: [f64; 3], b: [f64; 3]) -> f64 {
+/// The body frame of a sensor-frame gravity estimate `g` and a forward axis `f0`: up
+/// (along `g`), forward (`f0` made horizontal), left (up × forward), unit vectors.
+pub(crate) fn body_axes(g: [f64; 3], f0: [f64; 3]) -> [[f64; 3]; 3] {
+    let gn = norm3(g).max(1e-9);
+    let up = g.map(|c| c / gn);
+    let along = dot(f0, up);
+    let fwd = [
+        f0[0] - along * up[0],
+        f0[1] - along * up[1],
+        f0[2] - along * up[2],
+    ];
+    let fnorm = norm3(fwd).max(1e-12);
+    let fwd = fwd.map(|c| c / fnorm);
+    [up, fwd, cross(up, fwd)]
+}
+
+/// The dot product.
+pub(crate) fn dot(a: [f64; 3], b: [f64; 3]) -> f64 {
     a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
 }
 
-fn cross(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
+/// The cross product.
+pub(crate) fn cross(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
     [
         a[1] * b[2] - a[2] * b[1],
         a[2] * b[0] - a[0] * b[2],
@@ -206,7 +199,8 @@ fn cross(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
     ]
 }
 
-fn norm3(a: [f64; 3]) -> f64 {
+/// The Euclidean norm.
+pub(crate) fn norm3(a: [f64; 3]) -> f64 {
     dot(a, a).sqrt()
 }
 

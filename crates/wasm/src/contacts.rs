@@ -9,13 +9,13 @@
 use crate::files::JsImu;
 use crate::js::object;
 use crate::js_error;
-use fewimu_contacts::causal::{detect_causal, CausalDetector, CausalParams, CausalUpdate};
+use fewimu_contacts::causal::{detect_causal, CausalDetector, CausalParams};
 use fewimu_contacts::dissertation::{self, DissertationParams};
 use fewimu_contacts::eval::{self, Reference};
 use fewimu_contacts::gait::{self, GaitParams};
 use fewimu_contacts::stream::{StreamUpdate, StreamingDetector};
 use fewimu_contacts::trunk::body_signals;
-use fewimu_contacts::{Contacts, Foot, FootState, ReassignParams, Reassigned, Step, TrunkImu};
+use fewimu_contacts::{Contacts, Foot, FootState, ReassignParams, Reassigned, TrunkImu};
 use wasm_bindgen::prelude::*;
 
 fn states_u8(v: &[FootState]) -> Vec<u8> {
@@ -636,38 +636,23 @@ enum Detector {
 }
 
 fn update_object(u: StreamUpdate) -> JsValue {
-    let fc = vec![-1; u.steps.len()];
-    parts_object(u.first_frame, &u.left, &u.right, &u.steps, fc)
-}
-
-fn causal_object(u: CausalUpdate) -> JsValue {
-    let fc = u
+    let ic: Vec<u32> = u.steps.iter().map(|s| s.ic as u32).collect();
+    let end: Vec<u32> = u.steps.iter().map(|s| s.end as u32).collect();
+    let foot: Vec<u8> = u.steps.iter().map(|s| foot_u8(s.foot)).collect();
+    let fc: Vec<i32> = u
         .steps
         .iter()
         .map(|s| s.fc.map_or(-1, |f| f as i32))
         .collect();
-    parts_object(u.first_frame, &u.left, &u.right, &u.steps, fc)
-}
-
-fn parts_object(
-    first_frame: usize,
-    left: &[FootState],
-    right: &[FootState],
-    steps: &[Step],
-    fc: Vec<i32>,
-) -> JsValue {
-    let ic: Vec<u32> = steps.iter().map(|s| s.ic as u32).collect();
-    let end: Vec<u32> = steps.iter().map(|s| s.end as u32).collect();
-    let foot: Vec<u8> = steps.iter().map(|s| foot_u8(s.foot)).collect();
     object(&[
-        ("firstFrame", (first_frame as f64).into()),
+        ("firstFrame", (u.first_frame as f64).into()),
         (
             "left",
-            js_sys::Uint8Array::from(&states_u8(left)[..]).into(),
+            js_sys::Uint8Array::from(&states_u8(&u.left)[..]).into(),
         ),
         (
             "right",
-            js_sys::Uint8Array::from(&states_u8(right)[..]).into(),
+            js_sys::Uint8Array::from(&states_u8(&u.right)[..]).into(),
         ),
         ("stepIc", js_sys::Uint32Array::from(&ic[..]).into()),
         ("stepEnd", js_sys::Uint32Array::from(&end[..]).into()),
@@ -729,7 +714,7 @@ impl JsContactStream {
         let fail = |e| js_error("ContactStream.push", e);
         match &mut self.0 {
             Detector::Offline(d) => d.push(acc_xyz_mps2, gyr_xyz_radps).map(update_object),
-            Detector::Causal(d) => d.push(acc_xyz_mps2, gyr_xyz_radps).map(causal_object),
+            Detector::Causal(d) => d.push(acc_xyz_mps2, gyr_xyz_radps).map(update_object),
         }
         .map_err(fail)
     }
@@ -740,7 +725,7 @@ impl JsContactStream {
         let fail = |e| js_error("ContactStream.finish", e);
         match &mut self.0 {
             Detector::Offline(d) => d.finish().map(update_object),
-            Detector::Causal(d) => d.finish().map(causal_object),
+            Detector::Causal(d) => d.finish().map(update_object),
         }
         .map_err(fail)
     }
