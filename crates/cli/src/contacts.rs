@@ -460,9 +460,28 @@ pub struct EvalOptions {
     pub json: bool,
 }
 
+/// What an evaluation gave: the trials, the pooled run with final contacts assumed
+/// (streaming), the rate, and the forward axis used.
+struct Evaluated {
+    trials: Vec<Trial>,
+    assumed: Counts,
+    rate_hz: f64,
+    forward: [f32; 3],
+}
+
 /// `fewimu contacts eval`.
-#[allow(clippy::disallowed_methods)] // native CLI: the clock exists
 pub fn eval(o: &EvalOptions, out: &mut impl Write) -> Result<(), Error> {
+    let e = evaluate(o)?;
+    if o.json {
+        eval_json(o, &e, out)
+    } else {
+        eval_table(o, &e, out)
+    }
+}
+
+/// Runs the detector on every trial of the options' subjects.
+#[allow(clippy::disallowed_methods)] // native CLI: the clock exists
+fn evaluate(o: &EvalOptions) -> Result<Evaluated, Error> {
     let EvalOptions {
         dataset,
         ref root,
@@ -471,7 +490,7 @@ pub fn eval(o: &EvalOptions, out: &mut impl Write) -> Result<(), Error> {
         system,
         forward,
         ref subjects,
-        json: json_out,
+        ..
     } = *o;
     // How the sensor is worn: documented conventions of the two datasets.
     let forward = forward.unwrap_or(match dataset {
@@ -534,114 +553,136 @@ pub fn eval(o: &EvalOptions, out: &mut impl Write) -> Result<(), Error> {
             counts: score(&c, &reference),
         });
     }
-    let mut pooled = Counts::default();
-    for t in &trials {
-        pooled.add(&t.counts);
-    }
-    let m = pooled.metrics();
-    let samples: usize = trials.iter().map(|t| t.samples).sum();
-    let seconds: f64 = trials.iter().map(|t| t.seconds).sum();
-    let method_name = match method {
+    Ok(Evaluated {
+        trials,
+        assumed: pooled_assumed,
+        rate_hz,
+        forward,
+    })
+}
+
+fn method_name(method: Method) -> &'static str {
+    match method {
         Method::Gait => "gait",
         Method::Dissertation => "dissertation",
         Method::Peaks => "peaks",
-    };
-    if json_out {
-        let mut doc = serde_json::Map::new();
-        doc.insert(
-            "dataset".into(),
-            json!(match dataset {
-                Dataset::Voisard => "voisard",
-                Dataset::Mobgap => "mobgap",
-            }),
-        );
-        doc.insert("method".into(), json!(method_name));
-        doc.insert(
-            "mode".into(),
-            json!(match mode {
-                Mode::Offline => "offline",
-                Mode::Stream(FinalContact::Detect) => "stream",
-                Mode::Stream(FinalContact::Share(_)) => "stream, final contacts assumed",
-            }),
-        );
-        doc.insert(
-            "latency_s".into(),
-            json!(latency_s(method, mode, forward, rate_hz)),
-        );
-        if !subjects.is_empty() {
-            doc.insert("subjects".into(), json!(subjects));
-        }
-        if mode == Mode::Stream(FinalContact::Detect) {
-            let a = pooled_assumed.metrics();
-            doc.insert(
-                "final_contacts_assumed".into(),
-                json!({"left_frames_pct": a.left_frames_pct, "right_frames_pct": a.right_frames_pct, "double_support_share": 0.2}),
-            );
-        }
-        if dataset == Dataset::Mobgap {
-            doc.insert("reference_system".into(), json!(system.name()));
-        }
-        doc.insert("forward_axis".into(), json!(forward));
-        doc.extend(metrics_json(&m));
-        doc.insert("samples".into(), json!(samples));
-        doc.insert(
-            "samples_per_s".into(),
-            json!(samples as f64 / seconds.max(1e-9)),
-        );
-        let list: Vec<Value> = trials
-            .iter()
-            .map(|t| {
-                let mut o = serde_json::Map::new();
-                o.insert("trial".into(), json!(t.name));
-                o.extend(metrics_json(&t.counts.metrics()));
-                Value::Object(o)
-            })
-            .collect();
-        doc.insert("trials".into(), Value::Array(list));
-        writeln!(out, "{}", Value::Object(doc))?;
-    } else {
-        writeln!(
-            out,
-            "{:<32} {:>6} {:>6} {:>6} {:>6} {:>6} {:>6} {:>7} {:>6} {:>6}",
-            "trial", "steps%", "L/R%", "left%", "right%", "F1.5", "F1.1", "err_s", "rel%", "ICs"
-        )?;
-        let fc = |v: Option<f64>| v.map_or("—".to_owned(), |v| format!("{v:.3}"));
-        let row = |name: &str, m: &Metrics, out: &mut dyn Write| -> std::io::Result<()> {
-            writeln!(
-                out,
-                "{:<32} {:>6.1} {:>6.1} {:>6.1} {:>6.1} {:>6.3} {:>6.3} {:>7.3} {:>6.1} {:>3}/{:<3}",
-                name,
-                m.steps_detected_pct,
-                m.lr_classified_pct,
-                m.left_frames_pct,
-                m.right_frames_pct,
-                m.ic_f1_500ms,
-                m.ic_f1_100ms,
-                m.median_timing_error_s,
-                m.reliable_frames_pct,
-                m.detected,
-                m.reference
-            )
-        };
-        for t in &trials {
-            row(&t.name, &t.counts.metrics(), out)?;
-        }
-        row(&format!("pooled ({method_name})"), &m, out)?;
-        writeln!(
-            out,
-            "final contacts: F1 {} at ±0.5 s, {} at ±0.1 s; latency {}",
-            fc(m.fc_f1_500ms),
-            fc(m.fc_f1_100ms),
-            latency_s(method, mode, forward, rate_hz)
-                .map_or("the whole recording".to_owned(), |l| format!("{l:.2} s"))
-        )?;
-        writeln!(
-            out,
-            "{} samples in {:.3} s: {:.0} samples/s",
-            samples,
-            seconds,
-            samples as f64 / seconds.max(1e-9)
-        )?;
     }
+}
+
+/// The pooled metrics, the samples and the seconds of the trials.
+fn pooled(trials: &[Trial]) -> (Metrics, usize, f64) {
+    let mut pooled = Counts::default();
+    for t in trials {
+        pooled.add(&t.counts);
+    }
+    let samples: usize = trials.iter().map(|t| t.samples).sum();
+    let seconds: f64 = trials.iter().map(|t| t.seconds).sum();
+    (pooled.metrics(), samples, seconds)
+}
+
+/// The evaluation as one JSON object.
+fn eval_json(o: &EvalOptions, e: &Evaluated, out: &mut impl Write) -> Result<(), Error> {
+    let (m, samples, seconds) = pooled(&e.trials);
+    let mut doc = serde_json::Map::new();
+    doc.insert(
+        "dataset".into(),
+        json!(match o.dataset {
+            Dataset::Voisard => "voisard",
+            Dataset::Mobgap => "mobgap",
+        }),
+    );
+    doc.insert("method".into(), json!(method_name(o.method)));
+    doc.insert(
+        "mode".into(),
+        json!(match o.mode {
+            Mode::Offline => "offline",
+            Mode::Stream(FinalContact::Detect) => "stream",
+            Mode::Stream(FinalContact::Share(_)) => "stream, final contacts assumed",
+        }),
+    );
+    doc.insert(
+        "latency_s".into(),
+        json!(latency_s(o.method, o.mode, e.forward, e.rate_hz)),
+    );
+    if !o.subjects.is_empty() {
+        doc.insert("subjects".into(), json!(o.subjects));
+    }
+    if o.mode == Mode::Stream(FinalContact::Detect) {
+        let a = e.assumed.metrics();
+        doc.insert(
+            "final_contacts_assumed".into(),
+            json!({"left_frames_pct": a.left_frames_pct, "right_frames_pct": a.right_frames_pct, "double_support_share": 0.2}),
+        );
+    }
+    if o.dataset == Dataset::Mobgap {
+        doc.insert("reference_system".into(), json!(o.system.name()));
+    }
+    doc.insert("forward_axis".into(), json!(e.forward));
+    doc.extend(metrics_json(&m));
+    doc.insert("samples".into(), json!(samples));
+    doc.insert(
+        "samples_per_s".into(),
+        json!(samples as f64 / seconds.max(1e-9)),
+    );
+    let list: Vec<Value> = e
+        .trials
+        .iter()
+        .map(|t| {
+            let mut o = serde_json::Map::new();
+            o.insert("trial".into(), json!(t.name));
+            o.extend(metrics_json(&t.counts.metrics()));
+            Value::Object(o)
+        })
+        .collect();
+    doc.insert("trials".into(), Value::Array(list));
+    writeln!(out, "{}", Value::Object(doc))?;
+    Ok(())
+}
+
+/// The evaluation as a table, a row per trial and the pooled row.
+fn eval_table(o: &EvalOptions, e: &Evaluated, out: &mut impl Write) -> Result<(), Error> {
+    let (m, samples, seconds) = pooled(&e.trials);
+    writeln!(
+        out,
+        "{:<32} {:>6} {:>6} {:>6} {:>6} {:>6} {:>6} {:>7} {:>6} {:>6}",
+        "trial", "steps%", "L/R%", "left%", "right%", "F1.5", "F1.1", "err_s", "rel%", "ICs"
+    )?;
+    let fc = |v: Option<f64>| v.map_or("—".to_owned(), |v| format!("{v:.3}"));
+    let row = |name: &str, m: &Metrics, out: &mut dyn Write| -> std::io::Result<()> {
+        writeln!(
+            out,
+            "{:<32} {:>6.1} {:>6.1} {:>6.1} {:>6.1} {:>6.3} {:>6.3} {:>7.3} {:>6.1} {:>3}/{:<3}",
+            name,
+            m.steps_detected_pct,
+            m.lr_classified_pct,
+            m.left_frames_pct,
+            m.right_frames_pct,
+            m.ic_f1_500ms,
+            m.ic_f1_100ms,
+            m.median_timing_error_s,
+            m.reliable_frames_pct,
+            m.detected,
+            m.reference
+        )
+    };
+    for t in &e.trials {
+        row(&t.name, &t.counts.metrics(), out)?;
+    }
+    row(&format!("pooled ({})", method_name(o.method)), &m, out)?;
+    writeln!(
+        out,
+        "final contacts: F1 {} at ±0.5 s, {} at ±0.1 s; latency {}",
+        fc(m.fc_f1_500ms),
+        fc(m.fc_f1_100ms),
+        latency_s(o.method, o.mode, e.forward, e.rate_hz)
+            .map_or("the whole recording".to_owned(), |l| format!("{l:.2} s"))
+    )?;
+    writeln!(
+        out,
+        "{} samples in {:.3} s: {:.0} samples/s",
+        samples,
+        seconds,
+        samples as f64 / seconds.max(1e-9)
+    )?;
     Ok(())
 }
