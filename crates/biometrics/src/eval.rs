@@ -21,7 +21,7 @@
 //! * **RMSE** of a regression over the test steps, and per group of subjects (each gender,
 //!   each class of the quantity).
 
-use ndarray::{Array1, Array2};
+use ndarray::Array2;
 use rand::seq::SliceRandom;
 use rand::SeedableRng;
 use rand_xoshiro::Xoshiro256PlusPlus;
@@ -796,16 +796,8 @@ fn run(
     let mut baseline_sum = 0.0;
     #[allow(clippy::needless_range_loop)] // a fold is a subject only for one scheme
     for f in 0..folds {
-        let train: Vec<usize> = in_task
-            .iter()
-            .copied()
-            .filter(|&i| fold[i] != Some(f))
-            .collect();
-        let test: Vec<usize> = in_task
-            .iter()
-            .copied()
-            .filter(|&i| fold[i] == Some(f))
-            .collect();
+        let (train, test): (Vec<usize>, Vec<usize>) =
+            in_task.iter().partition(|&&i| fold[i] != Some(f));
         if test.is_empty() {
             continue;
         }
@@ -822,28 +814,21 @@ fn run(
                 || !test.iter().any(|&i| groups.contains(&table.subject[i])),
             "{name}: a test subject's steps are in the training rows"
         );
-        let model = if task.is_regression() {
-            let y: Vec<f64> = train.iter().map(|&i| value_of(i)).collect();
-            params.regressor().fit_grouped(x.view(), &y, Some(&groups))
+        let y = if task.is_regression() {
+            Targets::Values(train.iter().map(|&i| value_of(i)).collect())
         } else {
-            let y: Array1<usize> = train.iter().map(|&i| class_of(i)).collect();
-            let distinct = {
-                let mut c: Vec<usize> = y.to_vec();
-                c.sort_unstable();
-                c.dedup();
-                c.len()
-            };
-            if distinct < 2 {
+            Targets::Classes(train.iter().map(|&i| class_of(i)).collect())
+        };
+        let model = match fit_fold(params, x.view(), y, &groups) {
+            Ok(model) => model?,
+            Err(FitError::OneClass) => {
                 skipped.push(format!(
                     "{name}: the training steps are of one class only ({} test steps not tested)",
                     test.len()
                 ));
                 continue;
             }
-            params
-                .classifier()
-                .fit_grouped(x.view(), y.as_slice().unwrap_or(&[]), Some(&groups))
-        }?;
+        };
         let (fold_baseline, predicted) = baseline(
             task.is_regression(),
             &train,
@@ -856,19 +841,14 @@ fn run(
             baseline_predictions[i] = Some(predicted);
         }
         let values = model.predict_values(xt.view())?;
-        let per = model.classes();
-        for (j, &i) in test.iter().enumerate() {
-            let v = &values[j * per..(j + 1) * per];
-            if task.is_regression() {
-                predictions[i] = Some(v[0]);
-                probabilities[i] = Some(vec![v[0]]);
-            } else {
-                predictions[i] = Some(argmax(v) as f64);
-                let mut p = vec![0.0; k];
-                p[..per.min(k)].copy_from_slice(&v[..per.min(k)]);
-                probabilities[i] = Some(p);
-            }
-        }
+        write_outputs(
+            &model,
+            &values,
+            &test,
+            k,
+            task.is_regression(),
+            (&mut predictions, &mut probabilities),
+        );
         for (a, v) in importance.iter_mut().zip(&model.importance_pct) {
             *a += v;
         }
@@ -919,34 +899,116 @@ fn run(
             &tested,
         );
     } else {
-        let mut confusion = vec![vec![0usize; k]; k];
-        for &i in &tested {
-            let p = out.predictions[i].unwrap_or(0.0) as usize;
-            confusion[class_of(i)][p.min(k - 1)] += 1;
-        }
+        let confusion = confusion_matrix(&tested, &out.predictions, &class_of, k);
         out.classes = Some(class_metrics(&confusion));
         out.subject_rate_pct =
             subject_rate(table, &subjects, &tested, &probabilities, (k, &class_of));
     }
-    let truth: Vec<f64> = (0..table.rows())
-        .map(|i| match labels[i] {
-            Some(Label::Class(c)) => c as f64,
-            Some(Label::Value(v)) => v,
+    out.outputs = probabilities;
+    add_levels(&mut out, table, &labels, k, params.seed);
+    Ok(out)
+}
+
+/// Fills in the step and subject levels of an evaluation whose outputs are in.
+fn add_levels(
+    out: &mut Evaluation,
+    table: &StepTable,
+    labels: &[Option<Label>],
+    k: usize,
+    seed: u64,
+) {
+    let truth: Vec<f64> = labels
+        .iter()
+        .map(|l| match l {
+            Some(Label::Class(c)) => *c as f64,
+            Some(Label::Value(v)) => *v,
             None => f64::NAN,
         })
         .collect();
-    out.outputs = probabilities;
     let (levels, per_subject) = levels(
         table,
         &truth,
         &out.outputs,
         &out.baseline_predictions,
-        if task.is_regression() { 0 } else { k },
-        params.seed,
+        if out.task.is_regression() { 0 } else { k },
+        seed,
     );
     out.levels = levels;
     out.per_subject = per_subject;
-    Ok(out)
+}
+
+/// The confusion matrix of the tested rows: rows the true class, columns the predicted.
+fn confusion_matrix(
+    tested: &[usize],
+    predictions: &[Option<f64>],
+    class_of: &dyn Fn(usize) -> usize,
+    k: usize,
+) -> Vec<Vec<usize>> {
+    let mut confusion = vec![vec![0usize; k]; k];
+    for &i in tested {
+        let p = predictions[i].unwrap_or(0.0) as usize;
+        confusion[class_of(i)][p.min(k - 1)] += 1;
+    }
+    confusion
+}
+
+/// A fold's training targets.
+enum Targets {
+    Values(Vec<f64>),
+    Classes(Vec<usize>),
+}
+
+/// Why a fold could not train.
+enum FitError {
+    /// Its training steps are of one class only.
+    OneClass,
+}
+
+/// Fits a fold's forest (a regressor or a classifier, as the targets are), its trees'
+/// bootstrap grouped by `groups` where the parameters say.
+fn fit_fold(
+    params: &ForestParams,
+    x: ndarray::ArrayView2<f64>,
+    y: Targets,
+    groups: &[usize],
+) -> std::result::Result<Result<crate::forest::RandomForest>, FitError> {
+    match y {
+        Targets::Values(y) => Ok(params.regressor().fit_grouped(x, &y, Some(groups))),
+        Targets::Classes(y) => {
+            let mut c = y.clone();
+            c.sort_unstable();
+            c.dedup();
+            if c.len() < 2 {
+                return Err(FitError::OneClass);
+            }
+            Ok(params.classifier().fit_grouped(x, &y, Some(groups)))
+        }
+    }
+}
+
+/// Writes a fold's outputs for its test rows: the value (regression) or the class and
+/// the `k` probabilities.
+fn write_outputs(
+    model: &crate::forest::RandomForest,
+    values: &[f64],
+    test: &[usize],
+    k: usize,
+    regression: bool,
+    (predictions, probabilities): (&mut [Option<f64>], &mut [Option<Vec<f64>>]),
+) {
+    let per = model.classes();
+    for (j, &i) in test.iter().enumerate() {
+        let v = &values[j * per..(j + 1) * per];
+        if regression {
+            predictions[i] = Some(v[0]);
+            probabilities[i] = Some(vec![v[0]]);
+        } else {
+            predictions[i] = Some(argmax(v) as f64);
+            let mut p = vec![0.0; k];
+            p[..per.min(k)].copy_from_slice(&v[..per.min(k)]);
+            probabilities[i] = Some(p);
+        }
+    }
 }
 
 /// The step and subject levels of tested rows: `truth` per row (class as a number, or
@@ -960,8 +1022,7 @@ pub fn levels(
     k: usize,
     seed: u64,
 ) -> (Vec<LevelSummary>, Vec<SubjectResult>) {
-    use crate::stats::{aggregate_subjects, bootstrap_rmse, wilson};
-    let estimates = aggregate_subjects(&table.subject, outputs, k);
+    let estimates = crate::stats::aggregate_subjects(&table.subject, outputs, k);
     let tested: Vec<usize> = (0..table.rows())
         .filter(|&i| outputs[i].is_some())
         .collect();
@@ -999,9 +1060,43 @@ pub fn levels(
             }
         })
         .collect();
-    let n_subjects = per_subject.len();
-    let mut out = Vec::new();
-    if k > 0 {
+    let l = Levels {
+        truth,
+        outputs,
+        baseline_predictions,
+        tested: &tested,
+        per_subject: &per_subject,
+    };
+    let out = if k > 0 {
+        l.classes()
+    } else {
+        l.regression(table, seed)
+    };
+    (out, per_subject)
+}
+
+/// What the step and subject levels are computed from.
+struct Levels<'a> {
+    truth: &'a [f64],
+    outputs: &'a [Option<Vec<f64>>],
+    baseline_predictions: &'a [Option<f64>],
+    tested: &'a [usize],
+    per_subject: &'a [SubjectResult],
+}
+
+impl Levels<'_> {
+    /// Class rates with Wilson intervals, beside the baseline's, per step and subject.
+    fn classes(&self) -> Vec<LevelSummary> {
+        use crate::stats::wilson;
+        let Levels {
+            truth,
+            outputs,
+            baseline_predictions,
+            tested,
+            per_subject,
+        } = *self;
+        let n_subjects = per_subject.len();
+        let mut out = Vec::new();
         let step_pred = |i: usize| {
             outputs[i]
                 .as_ref()
@@ -1042,7 +1137,22 @@ pub fn levels(
             mae: None,
             baseline_rmse: None,
         });
-    } else {
+        out
+    }
+
+    /// RMSE with subject-bootstrap intervals and MAE, beside the baseline's, per step
+    /// and subject.
+    fn regression(&self, table: &StepTable, seed: u64) -> Vec<LevelSummary> {
+        use crate::stats::bootstrap_rmse;
+        let Levels {
+            truth,
+            outputs,
+            baseline_predictions,
+            tested,
+            per_subject,
+        } = *self;
+        let n_subjects = per_subject.len();
+        let mut out = Vec::new();
         let value = |i: usize| outputs[i].as_ref().and_then(|v| v.first()).copied();
         let by_subject = |err: &dyn Fn(usize) -> f64| -> Vec<Vec<f64>> {
             per_subject
@@ -1105,6 +1215,6 @@ pub fn levels(
             ),
             baseline_rmse: bootstrap_rmse(&subj_base, seed).map(|s| s.0),
         });
+        out
     }
-    (out, per_subject)
 }

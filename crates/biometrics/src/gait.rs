@@ -148,28 +148,11 @@ fn displacement_range(acc: &[f64], rate_hz: f64) -> f64 {
     }
 }
 
-/// The gait features of each step, `steps × GAIT_FEATURES` row-major (see the
-/// [module docs](self)); `step_period_s` is the segmentation's step period. Every step
-/// must be `[start, end)` with `start + 2 ≤ end ≤` the recording's samples.
-pub fn gait_features(
-    rec: &Recording,
-    steps: &[(usize, usize)],
-    step_period_s: f64,
-) -> Result<Vec<f64>> {
+/// The signals the features are taken from: the vertical acceleration without gravity,
+/// the horizontal acceleration's magnitude (both in the frame of the mean acceleration's
+/// direction, so a sensor's mounting does not matter), and the angular speed.
+fn gravity_aligned(rec: &Recording) -> (Vec<f64>, Vec<f64>, Vec<f64>) {
     let n = rec.samples();
-    if let Some((k, &(a, b))) = steps
-        .iter()
-        .enumerate()
-        .find(|(_, &(a, b))| a + 2 > b || b > n)
-    {
-        return Err(Error::Training(format!(
-            "step {k} is [{a}, {b}): a step needs at least 2 samples and to end by sample {n}"
-        )));
-    }
-    if steps.is_empty() {
-        return Ok(Vec::new());
-    }
-    let fs = rec.rate_hz;
     let g = rec.vertical_mps2.iter().map(|&x| f64::from(x)).sum::<f64>() / n.max(1) as f64;
     // The up direction, as the preprocessing found it (mean acceleration direction).
     let mut up = [0.0f64; 3];
@@ -207,6 +190,59 @@ pub fn gait_features(
             (w[0] * w[0] + w[1] * w[1] + w[2] * w[2]).sqrt()
         })
         .collect();
+    (vert, horiz, gyr)
+}
+
+/// Per stride (two consecutive steps), the harmonic ratio of the vertical acceleration:
+/// the even harmonics' amplitude over the odd ones' (the first 20), at most 1000.
+fn harmonic_ratios(steps: &[(usize, usize)], vert: &[f64]) -> Vec<f64> {
+    let mut planner = FftPlanner::<f64>::new();
+    let mut ratios = Vec::new();
+    for pair in steps.windows(2).filter(|p| p[0].1 == p[1].0) {
+        let (a, b) = (pair[0].0, pair[1].1);
+        let len = b - a;
+        let fft = planner.plan_fft_forward(len);
+        let mut buf: Vec<Complex64> = vert[a..b].iter().map(|&x| Complex64::new(x, 0.0)).collect();
+        fft.process(&mut buf);
+        let (mut even, mut odd) = (0.0, 0.0);
+        for (k, c) in buf.iter().enumerate().take(21.min(len / 2 + 1)).skip(1) {
+            if k % 2 == 0 {
+                even += c.norm();
+            } else {
+                odd += c.norm();
+            }
+        }
+        // A perfectly even stride has no odd harmonics: the ratio is capped at 1000.
+        if even + odd > 0.0 {
+            ratios.push(even / odd.max(1e-3 * even));
+        }
+    }
+    ratios
+}
+
+/// The gait features of each step, `steps × GAIT_FEATURES` row-major (see the
+/// [module docs](self)); `step_period_s` is the segmentation's step period. Every step
+/// must be `[start, end)` with `start + 2 ≤ end ≤` the recording's samples.
+pub fn gait_features(
+    rec: &Recording,
+    steps: &[(usize, usize)],
+    step_period_s: f64,
+) -> Result<Vec<f64>> {
+    let n = rec.samples();
+    if let Some((k, &(a, b))) = steps
+        .iter()
+        .enumerate()
+        .find(|(_, &(a, b))| a + 2 > b || b > n)
+    {
+        return Err(Error::Training(format!(
+            "step {k} is [{a}, {b}): a step needs at least 2 samples and to end by sample {n}"
+        )));
+    }
+    if steps.is_empty() {
+        return Ok(Vec::new());
+    }
+    let fs = rec.rate_hz;
+    let (vert, horiz, gyr) = gravity_aligned(rec);
     let durations: Vec<f64> = steps.iter().map(|&(a, b)| (b - a) as f64 / fs).collect();
     let median_step = median(durations.clone()).max(1.0 / fs);
 
@@ -256,27 +292,7 @@ pub fn gait_features(
     } else {
         0.0
     };
-    let mut planner = FftPlanner::<f64>::new();
-    let mut ratios = Vec::new();
-    for pair in steps.windows(2).filter(|p| p[0].1 == p[1].0) {
-        let (a, b) = (pair[0].0, pair[1].1);
-        let len = b - a;
-        let fft = planner.plan_fft_forward(len);
-        let mut buf: Vec<Complex64> = vert[a..b].iter().map(|&x| Complex64::new(x, 0.0)).collect();
-        fft.process(&mut buf);
-        let (mut even, mut odd) = (0.0, 0.0);
-        for (k, c) in buf.iter().enumerate().take(21.min(len / 2 + 1)).skip(1) {
-            if k % 2 == 0 {
-                even += c.norm();
-            } else {
-                odd += c.norm();
-            }
-        }
-        // A perfectly even stride has no odd harmonics: the ratio is capped at 1000.
-        if even + odd > 0.0 {
-            ratios.push(even / odd.max(1e-3 * even));
-        }
-    }
+    let ratios = harmonic_ratios(steps, &vert);
     let rms = |x: &[f64]| -> f64 {
         let s: f64 = steps
             .iter()

@@ -777,68 +777,15 @@ pub fn eval(
             )));
         }
     }
-    let mut rows = Vec::new();
-    for sensor in &sensors {
-        let table = data.table(sensor);
-        // Subjects of the test folder that are also in PATH would be tested on their own
-        // training steps: they are left out of the test.
-        let test_table = test_data
-            .as_ref()
-            .map(|t| t.table_without(sensor, &data.names));
-        let mut names = data.names.clone();
-        if let Some(t) = &test_data {
-            names.extend(t.names.iter().cloned());
-        }
-        for m in &methods {
-            let params = ForestParams {
-                group_bootstrap: m.group_bootstrap,
-                max_depth: forest.max_depth.or(m.max_depth),
-                ..forest.params()
-            };
-            for &task in &tasks {
-                for v in &validations {
-                    let t0 = Instant::now();
-                    let val = match *v {
-                        "10fold" | "10fold_steps" => Some(Validation::TenFold),
-                        "subject" | "loso" => Some(Validation::Subject),
-                        _ => None,
-                    };
-                    let result = match (&test_table, val) {
-                        (Some(tt), _) => holdout(
-                            &table,
-                            tt,
-                            &data.demographics,
-                            test_data.as_ref().map_or(&[][..], |d| &d.demographics[..]),
-                            &m.columns,
-                            task,
-                            &params,
-                        ),
-                        (None, Some(val)) => evaluate_with_fold_seed(
-                            &table,
-                            &data.demographics,
-                            &m.columns,
-                            task,
-                            val,
-                            &params,
-                            forest.fold_seed.unwrap_or(params.seed),
-                        ),
-                        (None, None) => continue,
-                    };
-                    let secs = t0.elapsed().as_secs_f64();
-                    match result {
-                        Ok(e) => rows.extend(rows_json(&e, sensor, m, &names, secs)),
-                        Err(e) => rows.push(skipped_row(
-                            task,
-                            sensor,
-                            m,
-                            val.map_or("holdout", validation_label),
-                            e.to_string(),
-                        )),
-                    }
-                }
-            }
-        }
-    }
+    let rows = eval_rows(
+        &data,
+        test_data.as_ref(),
+        &sensors,
+        &methods,
+        &tasks,
+        &validations,
+        &forest,
+    );
     let params = forest.params();
     let summary = json!({
         "dataset": layout.name(),
@@ -891,6 +838,81 @@ pub fn eval(
     print_rows(out, &rows)?;
     writeln!(out, "\n{:.1} s", started.elapsed().as_secs_f64())?;
     Ok(())
+}
+
+/// The evaluation's rows: every sensor × method × task × validation (the held-out test
+/// where there is one), a skipped row where a task cannot be evaluated.
+#[allow(clippy::disallowed_methods)] // native CLI: the clock exists
+fn eval_rows(
+    data: &Steps,
+    test_data: Option<&Steps>,
+    sensors: &[&str],
+    methods: &[RowMethod],
+    tasks: &[Task],
+    validations: &[&str],
+    forest: &ForestArgs,
+) -> Vec<Value> {
+    let mut rows = Vec::new();
+    for sensor in sensors {
+        let table = data.table(sensor);
+        // Subjects of the test folder that are also in PATH would be tested on their own
+        // training steps: they are left out of the test.
+        let test_table = test_data.map(|t| t.table_without(sensor, &data.names));
+        let mut names = data.names.clone();
+        if let Some(t) = test_data {
+            names.extend(t.names.iter().cloned());
+        }
+        for m in methods {
+            let params = ForestParams {
+                group_bootstrap: m.group_bootstrap,
+                max_depth: forest.max_depth.or(m.max_depth),
+                ..forest.params()
+            };
+            for &task in tasks {
+                for v in validations {
+                    let t0 = Instant::now();
+                    let val = match *v {
+                        "10fold" | "10fold_steps" => Some(Validation::TenFold),
+                        "subject" | "loso" => Some(Validation::Subject),
+                        _ => None,
+                    };
+                    let result = match (&test_table, val) {
+                        (Some(tt), _) => holdout(
+                            &table,
+                            tt,
+                            &data.demographics,
+                            test_data.map_or(&[][..], |d| &d.demographics[..]),
+                            &m.columns,
+                            task,
+                            &params,
+                        ),
+                        (None, Some(val)) => evaluate_with_fold_seed(
+                            &table,
+                            &data.demographics,
+                            &m.columns,
+                            task,
+                            val,
+                            &params,
+                            forest.fold_seed.unwrap_or(params.seed),
+                        ),
+                        (None, None) => continue,
+                    };
+                    let secs = t0.elapsed().as_secs_f64();
+                    match result {
+                        Ok(e) => rows.extend(rows_json(&e, sensor, m, &names, secs)),
+                        Err(e) => rows.push(skipped_row(
+                            task,
+                            sensor,
+                            m,
+                            val.map_or("holdout", validation_label),
+                            e.to_string(),
+                        )),
+                    }
+                }
+            }
+        }
+    }
+    rows
 }
 
 /// The evaluation's rows as a text table.

@@ -592,81 +592,8 @@ pub fn evaluate_biometrics(
     let e = evaluate(&table.0, &demo, &columns, task_v, validation_v, &params)
         .map_err(|e| js_error(F, e))?;
     let names: Vec<String> = columns.iter().map(|&c| column_name(c)).collect();
-    let levels: Array = e
-        .levels
-        .iter()
-        .map(|l| {
-            let pair = |p: Option<(f64, f64)>| {
-                p.map_or(JsValue::NULL, |(a, b)| {
-                    [a, b]
-                        .iter()
-                        .map(|&x| JsValue::from(x))
-                        .collect::<Array>()
-                        .into()
-                })
-            };
-            object(&[
-                ("level", l.level.name().into()),
-                ("n", (l.n as f64).into()),
-                ("nSubjects", (l.n_subjects as f64).into()),
-                ("classRatePct", opt(l.class_rate_pct)),
-                ("ci95Pct", pair(l.class_rate_ci95_pct)),
-                ("baselineClassRatePct", opt(l.baseline_class_rate_pct)),
-                ("rmse", opt(l.rmse)),
-                ("rmseCi95", pair(l.rmse_ci95)),
-                ("mae", opt(l.mae)),
-                ("baselineRmse", opt(l.baseline_rmse)),
-            ])
-        })
-        .collect();
-    let classes = task_v.classes();
-    let per_subject: Array = e
-        .per_subject
-        .iter()
-        .map(|s| {
-            let name = |c: f64| {
-                classes
-                    .get(c as usize)
-                    .map_or(JsValue::NULL, |n| JsValue::from_str(n))
-            };
-            let regression = task_v.is_regression();
-            object(&[
-                ("subject", (s.subject as f64).into()),
-                ("steps", (s.steps as f64).into()),
-                (
-                    "truth",
-                    if regression {
-                        s.truth.into()
-                    } else {
-                        name(s.truth)
-                    },
-                ),
-                (
-                    "estimate",
-                    if regression {
-                        s.estimate.into()
-                    } else {
-                        name(s.estimate)
-                    },
-                ),
-                ("right", (!regression && s.estimate == s.truth).into()),
-                (
-                    "probability",
-                    opt(s.mean_probability.get(s.estimate as usize).copied()),
-                ),
-                ("low", s.interval.0.into()),
-                ("high", s.interval.1.into()),
-                (
-                    "baseline",
-                    if regression {
-                        s.baseline.into()
-                    } else {
-                        name(s.baseline)
-                    },
-                ),
-            ])
-        })
-        .collect();
+    let levels = levels_array(&e.levels);
+    let per_subject = per_subject_array(&e.per_subject, task_v);
     // The fewest subjects any fold trained on: all but one for leave-one-out.
     let training_subjects = match validation_v {
         Validation::Subject => e.subjects.saturating_sub(1),
@@ -728,6 +655,87 @@ pub fn evaluate_biometrics(
         ("trainingSubjects", (training_subjects as f64).into()),
         ("minTrainingSubjects", (MIN_TRAINING_SUBJECTS as f64).into()),
     ]))
+}
+
+/// The evaluation's levels (steps, subjects) as JS objects.
+fn levels_array(levels: &[fewimu_biometrics::eval::LevelSummary]) -> Array {
+    levels
+        .iter()
+        .map(|l| {
+            let pair = |p: Option<(f64, f64)>| {
+                p.map_or(JsValue::NULL, |(a, b)| {
+                    [a, b]
+                        .iter()
+                        .map(|&x| JsValue::from(x))
+                        .collect::<Array>()
+                        .into()
+                })
+            };
+            object(&[
+                ("level", l.level.name().into()),
+                ("n", (l.n as f64).into()),
+                ("nSubjects", (l.n_subjects as f64).into()),
+                ("classRatePct", opt(l.class_rate_pct)),
+                ("ci95Pct", pair(l.class_rate_ci95_pct)),
+                ("baselineClassRatePct", opt(l.baseline_class_rate_pct)),
+                ("rmse", opt(l.rmse)),
+                ("rmseCi95", pair(l.rmse_ci95)),
+                ("mae", opt(l.mae)),
+                ("baselineRmse", opt(l.baseline_rmse)),
+            ])
+        })
+        .collect()
+}
+
+/// The per-subject estimates (truth, estimate, interval, baseline) as JS objects.
+fn per_subject_array(per_subject: &[fewimu_biometrics::eval::SubjectResult], task: Task) -> Array {
+    let classes = task.classes();
+    per_subject
+        .iter()
+        .map(|s| {
+            let name = |c: f64| {
+                classes
+                    .get(c as usize)
+                    .map_or(JsValue::NULL, |n| JsValue::from_str(n))
+            };
+            let regression = task.is_regression();
+            object(&[
+                ("subject", (s.subject as f64).into()),
+                ("steps", (s.steps as f64).into()),
+                (
+                    "truth",
+                    if regression {
+                        s.truth.into()
+                    } else {
+                        name(s.truth)
+                    },
+                ),
+                (
+                    "estimate",
+                    if regression {
+                        s.estimate.into()
+                    } else {
+                        name(s.estimate)
+                    },
+                ),
+                ("right", (!regression && s.estimate == s.truth).into()),
+                (
+                    "probability",
+                    opt(s.mean_probability.get(s.estimate as usize).copied()),
+                ),
+                ("low", s.interval.0.into()),
+                ("high", s.interval.1.into()),
+                (
+                    "baseline",
+                    if regression {
+                        s.baseline.into()
+                    } else {
+                        name(s.baseline)
+                    },
+                ),
+            ])
+        })
+        .collect()
 }
 
 /// A trained estimator: the forests of gender, the height and age classes and the height
