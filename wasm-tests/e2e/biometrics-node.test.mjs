@@ -209,6 +209,45 @@ test('a model trained on nine subjects predicts the tenth, and its bytes give th
   }
 });
 
+test('the gait method trains from a table with the gait features, grouped or not, and predicts a recording', (t) => {
+  if (skip(t)) return;
+  const p = participants();
+  const held = 4;
+  const feats = [];
+  const gait = [];
+  const subject = [];
+  for (const s of p.subjects.filter((x) => x !== held)) {
+    for (const tr of [1, 2]) {
+      const a = axes(`${s}-${tr}`, 'lb');
+      const seg = fewimu.segmentSteps(a.rateHz, a.acc, a.gyr);
+      const f = fewimu.stepFeatures(a.rateHz, a.acc, a.gyr, seg.steps);
+      const g = fewimu.gaitFeatures(a.rateHz, a.acc, a.gyr, seg.steps, seg.stepPeriodS);
+      feats.push(...f);
+      gait.push(...g);
+      for (let i = 0; i < f.length / 56; i++) subject.push(s - 1);
+    }
+  }
+  const table = fewimu.BiometricsTable.fromArrays(Float64Array.from(feats), Uint32Array.from(subject), Float64Array.from(gait));
+  const plain = fewimu.BiometricsModel.train(table, p.gender, p.heightCm, p.ageYears, 'lb', 'gait-step', 100, 60, 1);
+  const grouped = fewimu.BiometricsModel.train(table, p.gender, p.heightCm, p.ageYears, 'lb', 'gait-step', 100, 60, 1, true);
+  try {
+    assert.equal(plain.featureSet, 'gait-step');
+    assert.equal(plain.featureNames.length, 12);
+    // The grouped bootstrap draws other rows: other trees, other importances.
+    assert.notDeepEqual(Array.from(grouped.importance('gender')), Array.from(plain.importance('gender')));
+    const a = axes(`${held}-1`, 'lb');
+    const out = grouped.predict(a.rateHz, a.acc, a.gyr);
+    assert.ok(out.predictedSteps > 10, `${out.predictedSteps} steps`);
+    assert.ok(Number.isFinite(out.aggregate.height_cm.mean) && out.aggregate.height_cm.mean > 140 && out.aggregate.height_cm.mean < 200, JSON.stringify(out.aggregate.height_cm));
+    // A model of the 56 cannot take a table without them being asked for the gait set.
+    assert.throws(() => fewimu.BiometricsModel.train(fewimu.BiometricsTable.fromArrays(Float64Array.from(feats), Uint32Array.from(subject)), p.gender, p.heightCm, p.ageYears, 'lb', 'gait-step', 100, 10, 1), /gait/);
+  } finally {
+    plain.free();
+    grouped.free();
+    table.free();
+  }
+});
+
 test('bad input throws an Error that names the export and the cause', (t) => {
   if (skip(t)) return;
   const a = axes('1-1', 'lb');

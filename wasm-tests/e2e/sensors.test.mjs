@@ -401,6 +401,8 @@ test('replay of a database recording at ×10 drives the reconstruction: a pose a
   await until(page, () => /model trained on|no biometrics model/.test(document.querySelector('#ss-bio').textContent), null, 300_000);
   const model = await page.textContent('#ss-bio');
   console.log(`# biometrics: ${model}`);
+  // The live model is the gait method's (gravity-aligned step features).
+  if (/model trained on/.test(model)) assert.match(model, /features gait-step/);
   assert.match(model, /model trained on [\d,]+ steps of \d+ subjects/);
 
   // ×1, as live: calibrated on the trial's still start, the biometrics estimate, the

@@ -294,6 +294,7 @@ fn a_model_predicts_as_the_crate_model_and_survives_its_bytes() {
         RATE,
         Some(30),
         Some(5),
+        None,
     )
     .unwrap();
     let want = Model::train(&native, &demo, "lb", FeatureSet::All, RATE, &params).unwrap();
@@ -471,6 +472,7 @@ fn bad_input_names_the_export_and_the_cause() {
             RATE,
             Some(5),
             None,
+            None,
         )
         .map(|_| ())
         .unwrap_err(),
@@ -488,6 +490,7 @@ fn bad_input_names_the_export_and_the_cause() {
             "lb",
             Some("mag".into()),
             RATE,
+            None,
             None,
             None,
         )
@@ -516,6 +519,7 @@ fn bad_input_names_the_export_and_the_cause() {
         None,
         RATE,
         Some(5),
+        None,
         None,
     )
     .unwrap();

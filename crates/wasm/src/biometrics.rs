@@ -748,8 +748,10 @@ impl JsModel {
     /// Trains every task the table's labels allow (a task whose subjects are all of one
     /// class, or lack the value, is left untrained and says so in `tasks`), on all rows:
     /// `sensor` the placement the steps come from (`lb`, `lf`, `rf`, …), `featureSet`
-    /// `all` (default), `acc` or `gyr`, `rateHz` the recordings' rate, `trees` (400),
-    /// `seed` (0).
+    /// `all` (default: the dissertation's 56), `acc`, `gyr`, `gait-step` (the gait
+    /// method, best on new people), `gait` or `all+gait` (the table must hold the gait
+    /// features), `rateHz` the recordings' rate, `trees` (400), `seed` (0),
+    /// `groupBootstrap` (each tree draws subjects, not steps; default false).
     #[allow(clippy::too_many_arguments)]
     pub fn train(
         table: &JsTable,
@@ -761,10 +763,14 @@ impl JsModel {
         #[wasm_bindgen(js_name = rateHz)] rate_hz: f64,
         trees: Option<usize>,
         seed: Option<u32>,
+        #[wasm_bindgen(js_name = groupBootstrap)] group_bootstrap: Option<bool>,
     ) -> Result<JsModel, JsError> {
         const F: &str = "BiometricsModel.train";
         let set = feature_set(F, feature_set_js)?;
-        let params = forest_params(F, trees, seed)?;
+        let params = ForestParams {
+            group_bootstrap: group_bootstrap.unwrap_or(false),
+            ..forest_params(F, trees, seed)?
+        };
         if !(rate_hz.is_finite() && rate_hz > 0.0) {
             return Err(js_error(
                 F,

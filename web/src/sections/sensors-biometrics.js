@@ -39,13 +39,15 @@ export function mountLiveBiometrics(st, bridge) {
   modelBtn.addEventListener('click', async () => {
     modelBtn.disabled = true;
     const trunk = [...sensors.values()].find((s) => s.site === 'trunk');
-    bioBox.replaceChildren(h('span', { class: 'hint' }, 'training a model on the database’s lower-back recordings (400 trees per task)…'));
+    bioBox.replaceChildren(h('span', { class: 'hint' }, 'training a model on the database’s lower-back recordings (the gait method, 400 trees per task)…'));
     try {
-      const info = await biometrics.train({ placement: 'lb', rateHz: trunk ? rateOf(trunk) ?? undefined : undefined });
+      // The method measured best on people the model has never seen (docs/biometrics.md):
+      // gravity-aligned step features, so the sensor's mounting does not matter.
+      const info = await biometrics.train({ placement: 'lb', rateHz: trunk ? rateOf(trunk) ?? undefined : undefined, featureSet: 'gait-step' });
       const bytes = await biometrics.modelBytes({ modelId: info.modelId });
       await st.live.model({ bytes: bytes.buffer }, { transfer: [bytes.buffer] });
       st.modelInfo = { id: `trained ${info.modelId}`, subjects: info.trainedSubjects };
-      bioBox.replaceChildren(h('span', { class: 'hint' }, `model trained on ${plural(info.trainedSteps, 'step')} of ${plural(info.trainedSubjects, 'subject')}; the estimate comes after a few steps of the lower-trunk sensor.`));
+      bioBox.replaceChildren(h('span', { class: 'hint' }, `model trained on ${plural(info.trainedSteps, 'step')} of ${plural(info.trainedSubjects, 'subject')} (gait method, features ${info.featureSet}); the estimate comes after a few steps of the lower-trunk sensor.`));
       st.scheduleConfigure();
       st.configured = null;
     } catch (err) {

@@ -203,8 +203,8 @@ function keep(model, extra) {
   return modelInfo(current);
 }
 
-/** payload: `{placement, rateHz?, featureSet, trees, seed, leaveOut?: actorId}`. */
-export function train(db, fewimu, { placement = 'lb', rateHz, featureSet = 'all', trees = 400, seed = 0, leaveOut = null }, ctx) {
+/** payload: `{placement, rateHz?, featureSet, trees, seed, groupBootstrap?, leaveOut?: actorId}`. */
+export function train(db, fewimu, { placement = 'lb', rateHz, featureSet = 'all', trees = 400, seed = 0, groupBootstrap = false, leaveOut = null }, ctx) {
   const set = trainingSet(db, fewimu, { placement, rateHz }, ctx);
   const { features, gait, subject, left } = leaveOut === null ? { features: set.features, gait: set.gait, subject: set.subject, left: null } : withoutActor(set, leaveOut);
   const d = demographics(set.actors);
@@ -212,7 +212,7 @@ export function train(db, fewimu, { placement = 'lb', rateHz, featureSet = 'all'
   ctx?.progress?.({ stage: 'training', steps: subject.length, subjects, trees, featureSet });
   const table = fewimu.BiometricsTable.fromArrays(features, subject, gait);
   try {
-    const model = fewimu.BiometricsModel.train(table, d.gender, d.heightCm, d.ageYears, placement, featureSet, set.rateHz, trees, seed);
+    const model = fewimu.BiometricsModel.train(table, d.gender, d.heightCm, d.ageYears, placement, featureSet, set.rateHz, trees, seed, groupBootstrap);
     const actors = set.actors.filter((a) => a.id !== left?.id).map(({ id, name, gender, heightCm, ageYears, steps }) => ({ id, name, gender, heightCm, ageYears, steps }));
     // Saved with the model, so that a model loaded later knows whom it saw.
     model.subjects = actors.map((a) => a.name);
