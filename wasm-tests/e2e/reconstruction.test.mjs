@@ -68,6 +68,13 @@ test('errors are shown in the view: an SQL error, a query without skeletal motio
   await page.fill('#rc-query', "SELECT name FROM motion");
   assert.match(await jobWith(page, '#rc-build'), /no motion_id or id column \(columns: name\)/);
   await page.fill('#rc-query', query);
+  // A site map that is not one: refused before any clip is read, naming the site.
+  await page.click('.rc-sites summary');
+  await page.fill('#rc-sites', '{"left knee": "ltibia"}');
+  assert.match(await jobWith(page, '#rc-build'), /^KnowledgeBaseBuilder: site map: 'left knee' is not a site \(1–5, left ankle/);
+  await page.fill('#rc-sites', '{"left ankle": ');
+  assert.match(await jobWith(page, '#rc-build'), /site map: not JSON/);
+  await page.fill('#rc-sites', '');
 });
 
 test('a base from HDM05 with the progress bar, stored and listed; a test motion reconstructed by OLNG and GCCMR', { skip }, async () => {

@@ -93,7 +93,7 @@ fn js_motion_named(m: &Motion, rename: impl FnOnce(&mut [String])) -> JsMotion {
 }
 
 fn js_base(mirror: bool) -> JsKnowledgeBase {
-    let mut b = JsKnowledgeBaseBuilder::new(Some(mirror));
+    let mut b = JsKnowledgeBaseBuilder::new(Some(mirror), JsValue::UNDEFINED).unwrap();
     for (name, m) in base_motions() {
         b.add(&js_motion(&m), &name, Some("synthetic".into()), None)
             .unwrap();
@@ -167,7 +167,7 @@ fn the_builder_makes_the_crates_base_and_its_bytes_round_trip() {
         assert_eq!(clips[0].0, "walk");
     }
     // Progress is reported once per clip.
-    let mut b = JsKnowledgeBaseBuilder::new(Some(true));
+    let mut b = JsKnowledgeBaseBuilder::new(Some(true), JsValue::UNDEFINED).unwrap();
     for (name, m) in base_motions() {
         b.add(&js_motion(&m), &name, None, None).unwrap();
     }
@@ -221,15 +221,18 @@ fn without_and_tiled_are_the_crates_subset_and_tiling() {
 #[wasm_bindgen_test]
 fn simulated_input_is_the_crates() {
     let m = test_motion();
-    let input = fewimu::simulate_input(&js_motion(&m), "E", None, None).unwrap();
+    let input =
+        fewimu::simulate_input(&js_motion(&m), "E", None, None, JsValue::UNDEFINED).unwrap();
     let want = simulate_input("x", &m, &Setup::parse("E").unwrap(), 25.0, None, None).unwrap();
     assert_eq!(input.frames(), want.frames());
     assert!(input.acc().to_vec() == want.acc_mps2, "acc ≠ crate");
     let c = input.contacts_annotated().to_vec();
     assert_eq!(foot_states(&c), want.contacts_annotated);
     // With noise: seeded, so the same twice, and different from the clean input.
-    let a = fewimu::simulate_input(&js_motion(&m), "E", Some(true), Some(3)).unwrap();
-    let b = fewimu::simulate_input(&js_motion(&m), "E", Some(true), Some(3)).unwrap();
+    let a = fewimu::simulate_input(&js_motion(&m), "E", Some(true), Some(3), JsValue::UNDEFINED)
+        .unwrap();
+    let b = fewimu::simulate_input(&js_motion(&m), "E", Some(true), Some(3), JsValue::UNDEFINED)
+        .unwrap();
     assert!(a.acc().to_vec() == b.acc().to_vec());
     assert!(a.acc().to_vec() != want.acc_mps2);
 }
@@ -248,7 +251,7 @@ fn run(input: &JsInput, m: &JsMotion, method: &str) -> (JsReconstruction, Vec<f3
 fn poses_equal_the_crates_for_both_methods_and_streaming_equals_batch() {
     let m = test_motion();
     let jm = js_motion(&m);
-    let input = fewimu::simulate_input(&jm, "E", None, None).unwrap();
+    let input = fewimu::simulate_input(&jm, "E", None, None, JsValue::UNDEFINED).unwrap();
     let acc = input.acc().to_vec();
     let contacts = input.contacts_annotated().to_vec();
     let kb = Arc::new(crate_base(false));
@@ -326,7 +329,7 @@ fn poses_equal_the_crates_for_both_methods_and_streaming_equals_batch() {
 fn outputs_become_a_motion_where_the_truth_starts() {
     let m = test_motion();
     let jm = js_motion(&m);
-    let input = fewimu::simulate_input(&jm, "E", None, None).unwrap();
+    let input = fewimu::simulate_input(&jm, "E", None, None, JsValue::UNDEFINED).unwrap();
     let (r, out) = run(&input, &jm, "gccmr");
     let motion = input.motion_of(&out).unwrap();
     assert_eq!(motion.frames(), input.frames());
@@ -426,13 +429,58 @@ fn bad_input_gives_errors_that_name_the_export() {
     let e = kb.setup_features("9").map(|_| ()).unwrap_err();
     start(e, "KnowledgeBase.setupFeatures: setup '9'");
 
-    let e = JsKnowledgeBaseBuilder::new(None)
+    let e = JsKnowledgeBaseBuilder::new(None, JsValue::UNDEFINED)
+        .unwrap()
         .finish(None)
         .map(|_| ())
         .unwrap_err();
     start(e, "KnowledgeBaseBuilder.finish: knowledge base: no motions");
+    // A site map that is not one.
+    let e = JsKnowledgeBaseBuilder::new(None, JsValue::from_str("{\"9\": \"root\"}"))
+        .map(|_| ())
+        .unwrap_err();
+    start(e, "KnowledgeBaseBuilder: site map: '9' is not a site");
+    // Joints the rules do not know: refused without a site map, built with one.
+    let anonymous = js_motion_named(&m, |names| {
+        for (i, n) in names.iter_mut().enumerate() {
+            *n = format!("j{i}");
+        }
+    });
+    let mut b = JsKnowledgeBaseBuilder::new(None, JsValue::UNDEFINED).unwrap();
+    b.add(&anonymous, "walk", None, None).unwrap();
+    let e = b.finish(None).map(|_| ()).unwrap_err();
+    assert!(message(e).contains("left ankle"));
+    let j = |n: &str| format!("j{}", m.skeleton.index_of(n).unwrap());
+    let map = format!(
+        r#"{{"1": {{"joint": "{}", "towards": "{}", "share": 0.9}}, "2": {{"joint": "{}", "towards": "{}", "share": 0.9}},
+            "3": {{"joint": "{}", "towards": "{}"}}, "4": {{"joint": "{}", "towards": "{}"}}, "5": "{}"}}"#,
+        j("ltibia"),
+        j("lfoot"),
+        j("rtibia"),
+        j("rfoot"),
+        j("lradius"),
+        j("lwrist"),
+        j("rradius"),
+        j("rwrist"),
+        j("lowerback")
+    );
+    let mut b = JsKnowledgeBaseBuilder::new(None, JsValue::from_str(&map)).unwrap();
+    b.add(&anonymous, "walk", None, None).unwrap();
+    let built = b.finish(None).unwrap();
+    assert!(built.frames() > 0);
+    // The base keeps its map; with it the anonymous motion's sensors are the named one's.
+    let sites = built.sites().unwrap();
+    assert!(!sites.is_null());
+    let named = fewimu::simulate_input(&jm, "E", None, None, JsValue::UNDEFINED).unwrap();
+    let mapped = fewimu::simulate_input(&anonymous, "E", None, None, sites.clone()).unwrap();
+    assert_eq!(named.acc().to_vec(), mapped.acc().to_vec());
+    let e = fewimu::simulate_input(&anonymous, "E", None, None, JsValue::UNDEFINED)
+        .map(|_| ())
+        .unwrap_err();
+    assert!(message(e).contains("left ankle"));
+    assert!(fewimu::estimate_contacts(&anonymous, 20, sites).is_ok());
     // A clip of another joint layout: the first joint renamed.
-    let mut b = JsKnowledgeBaseBuilder::new(None);
+    let mut b = JsKnowledgeBaseBuilder::new(None, JsValue::UNDEFINED).unwrap();
     b.add(&jm, "walk", None, None).unwrap();
     let other = js_motion_named(&m, |names| names[1] = "elsewhere".into());
     let e = b.add(&other, "odd", None, None).unwrap_err();
@@ -441,11 +489,11 @@ fn bad_input_gives_errors_that_name_the_export() {
         "KnowledgeBaseBuilder.add: odd: joint 'elsewhere' where the base's first clip (walk) has",
     );
 
-    let e = fewimu::simulate_input(&jm, "E F", None, None)
+    let e = fewimu::simulate_input(&jm, "E F", None, None, JsValue::UNDEFINED)
         .map(|_| ())
         .unwrap_err();
     start(e, "simulateInput: setup 'E F'");
-    let input = fewimu::simulate_input(&jm, "E", None, None).unwrap();
+    let input = fewimu::simulate_input(&jm, "E", None, None, JsValue::UNDEFINED).unwrap();
     let e = input.error(&[0.0; 10]).map(|_| ()).unwrap_err();
     start(
         e,
@@ -467,7 +515,7 @@ fn contact_labels_given_to_the_builder_are_the_bases_contacts() {
         .iter()
         .flat_map(|l| [u8::from(l[0]), u8::from(l[1])])
         .collect();
-    let mut b = JsKnowledgeBaseBuilder::new(Some(false));
+    let mut b = JsKnowledgeBaseBuilder::new(Some(false), JsValue::UNDEFINED).unwrap();
     b.add(&js_motion(m), name, None, Some(flat.clone()))
         .unwrap();
     let ours = KnowledgeBase::from_bytes(&b.finish(None).unwrap().to_bytes()).unwrap();

@@ -188,7 +188,7 @@ fn bad_input_is_refused_with_the_reason() {
     let cases: [(&[&str], &str); 6] = [
         (
             &eval_args(a, &["--test", a, "--sites", sites]),
-            "'ankle' is not a site",
+            "site map: 'ankle' is not a site",
         ),
         (
             &eval_args(a, &["--test", "/nonexistent/x.amc"]),
@@ -210,6 +210,11 @@ fn bad_input_is_refused_with_the_reason() {
         assert!(!out.status.success(), "{args:?} succeeded");
         let err = String::from_utf8_lossy(&out.stderr);
         assert!(err.contains(want), "{args:?}: {err}");
+        // A site map's error is its own, not a setup's.
+        assert!(
+            !(want.starts_with("site map") && err.contains("Table 3.2")),
+            "{err}"
+        );
     }
     let broken = dir.join("broken.fwkb");
     std::fs::write(&broken, b"FWKB\x01\0\0\0\xff\xff\0\0{").unwrap();

@@ -94,6 +94,10 @@ pub enum Error {
     /// A setup name that is not A–H or a list of site numbers.
     #[error("setup '{0}': expected a letter A–H (Table 3.2) or site numbers like '3 4 5' (1 left ankle, 2 right ankle, 3 left wrist, 4 right wrist, 5 lower trunk)")]
     BadSetup(String),
+    /// A site map that cannot be read (not JSON, a key that is not a site, an entry
+    /// without a joint, a share outside 0–1).
+    #[error("site map: {0}")]
+    BadSiteMap(String),
     /// An input frame that does not fit the setup, or holds a non-finite value.
     #[error("input frame {frame}: {detail}")]
     BadInput {

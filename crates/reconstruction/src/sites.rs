@@ -228,14 +228,14 @@ impl SiteMap {
 
     /// Parses the JSON form (see the type's docs).
     pub fn from_json(text: &str) -> Result<SiteMap> {
-        let v: serde_json::Value = serde_json::from_str(text)
-            .map_err(|e| Error::BadSetup(format!("site map: not JSON: {e}")))?;
+        let v: serde_json::Value =
+            serde_json::from_str(text).map_err(|e| Error::BadSiteMap(format!("not JSON: {e}")))?;
         SiteMap::from_value(&v)
     }
 
     /// As [`SiteMap::from_json`], from parsed JSON.
     pub fn from_value(v: &serde_json::Value) -> Result<SiteMap> {
-        let bad = |why: String| Error::BadSetup(format!("site map: {why}"));
+        let bad = Error::BadSiteMap;
         let obj = v
             .as_object()
             .ok_or_else(|| bad("expected an object keyed by site".into()))?;

@@ -22,10 +22,10 @@ use fewimu_kinematics::{quaternion_xyzw, Motion, Skeleton};
 use fewimu_motiondb::{Engine, KnowledgeBaseRecord, KnowledgeBaseTake};
 use fewimu_reconstruction::clip::{estimate_contacts as crate_estimate_contacts, yaw};
 use fewimu_reconstruction::recon::skeleton_of;
+use fewimu_reconstruction::SiteMap;
 use fewimu_reconstruction::{
-    default_k, eval, simulate_input as crate_simulate_input, BuildParams, ClipSource, FeatureIndex,
-    InputFrames, KnowledgeBase, Method, NoiseModel, Output, ReconstructParams, Reconstructor,
-    Setup,
+    default_k, eval, simulate_input_with, BuildParams, ClipSource, FeatureIndex, InputFrames,
+    KnowledgeBase, Method, NoiseModel, Output, ReconstructParams, Reconstructor, Setup,
 };
 use js_sys::{Array, Float32Array, Uint8Array};
 use nalgebra::Vector3;
@@ -37,6 +37,8 @@ use wasm_bindgen::prelude::*;
 const TS: &str = r#"
 /** A reconstruction's RMS joint position error against the ground truth (root-aligned). */
 export interface ReconstructionError { perFrameCm: Float32Array; rmsCm: number; frames: number }
+/** Where the five sensors sit on a skeleton the rules do not know: keyed by site ("1"–"5", "left ankle", "right ankle", "left wrist", "right wrist", "lower trunk"), a joint name or {joint, towards (a child), share (0–1 of the way)}. */
+export type SiteMap = Record<string, string | { joint: string; towards?: string | null; share?: number }>;
 /** Foot contacts of a motion's virtual trunk sensor, `frames × 2` states; `reason` when the detector refused it. */
 export interface EstimatedContacts { contacts: Uint8Array; reason: string | null }
 /** A skeletal take a query selected. */
@@ -100,6 +102,22 @@ fn states_u8(v: &[[FootState; 2]]) -> Vec<u8> {
     v.iter().flat_map(|p| [p[0] as u8, p[1] as u8]).collect()
 }
 
+/// A site map from JS: an object, its JSON text, or nothing (`undefined`, `null`, `""`).
+fn site_map(function: &str, v: JsValue) -> Result<Option<SiteMap>, JsError> {
+    if v.is_undefined() || v.is_null() {
+        return Ok(None);
+    }
+    let value: Value = match v.as_string() {
+        Some(t) if t.trim().is_empty() => return Ok(None),
+        Some(t) => serde_json::from_str(&t)
+            .map_err(|e| js_error(function, format!("site map: not JSON: {e}")))?,
+        None => from_js(function, "sites", v)?,
+    };
+    SiteMap::from_value(&value)
+        .map(Some)
+        .map_err(|e| js_error(function, e))
+}
+
 /// A clip held by the builder: name, actor, motion, contact labels.
 type BuilderClip = (String, Option<String>, Motion, Option<Vec<[bool; 2]>>);
 
@@ -108,18 +126,29 @@ type BuilderClip = (String, Option<String>, Motion, Option<Vec<[bool; 2]>>);
 #[wasm_bindgen(js_name = KnowledgeBaseBuilder)]
 pub struct JsKnowledgeBaseBuilder {
     mirror: bool,
+    sites: Option<SiteMap>,
     clips: Vec<BuilderClip>,
 }
 
 #[wasm_bindgen(js_class = KnowledgeBaseBuilder)]
 impl JsKnowledgeBaseBuilder {
     /// `mirror`: add every clip mirrored left↔right too (the dissertation's `…M` bases).
+    /// `sites` (optional): where the five sensors sit on a skeleton whose joint names the
+    /// rules do not know — a site map, as `fewimu reconstruct build --sites` reads it (an
+    /// object, or its JSON text): keyed by site (`"1"`–`"5"` or `"left ankle"` …), each a
+    /// joint name or `{joint, towards, share}`. It is kept in the base (`sites`), for its
+    /// test motions too.
     #[wasm_bindgen(constructor)]
-    pub fn new(mirror: Option<bool>) -> JsKnowledgeBaseBuilder {
-        JsKnowledgeBaseBuilder {
+    pub fn new(
+        mirror: Option<bool>,
+        #[wasm_bindgen(unchecked_param_type = "SiteMap | string")] sites: JsValue,
+    ) -> Result<JsKnowledgeBaseBuilder, JsError> {
+        let sites = site_map("KnowledgeBaseBuilder", sites)?;
+        Ok(JsKnowledgeBaseBuilder {
             mirror: mirror.unwrap_or(false),
+            sites,
             clips: Vec::new(),
-        }
+        })
     }
 
     /// Adds a clip (the motion is copied). Every clip must have the first one's joint
@@ -222,6 +251,7 @@ impl JsKnowledgeBaseBuilder {
             .collect();
         let params = BuildParams {
             mirror: self.mirror,
+            sites: self.sites.clone(),
             ..BuildParams::default()
         };
         let mut progress = |done: usize, total: usize| {
@@ -247,6 +277,17 @@ pub struct JsKnowledgeBase(pub(crate) Arc<KnowledgeBase>);
 
 #[wasm_bindgen(js_class = KnowledgeBase)]
 impl JsKnowledgeBase {
+    /// The site map the base was built with (an object keyed by site name), or `null`
+    /// when the rules found the sites; give it to `simulateInput` and `estimateContacts`
+    /// for the base's test motions.
+    #[wasm_bindgen(getter, unchecked_return_type = "SiteMap | null")]
+    pub fn sites(&self) -> Result<JsValue, JsError> {
+        match self.0.sites() {
+            None => Ok(JsValue::NULL),
+            Some(m) => to_js("KnowledgeBase.sites", &m.to_json()),
+        }
+    }
+
     /// Reads `toBytes`' output, checking every length and value.
     #[wasm_bindgen(js_name = fromBytes)]
     pub fn from_bytes(bytes: &[u8]) -> Result<JsKnowledgeBase, JsError> {
@@ -715,21 +756,33 @@ pub struct JsInput {
 }
 
 /// Simulates the sensors of `setup` on `motion` (virtual accelerometers at 25 Hz);
-/// `noise`: add the Xsens MTx accelerometer's noise and bias (seed `seed`, default 1).
+/// `noise`: add the Xsens MTx accelerometer's noise and bias (seed `seed`, default 1);
+/// `sites`: the base's site map (`KnowledgeBase.sites`) for a skeleton the rules do not
+/// know.
 #[wasm_bindgen(js_name = simulateInput)]
 pub fn simulate_input(
     motion: &JsMotion,
     setup: &str,
     noise: Option<bool>,
     seed: Option<u32>,
+    #[wasm_bindgen(unchecked_param_type = "SiteMap | string | null")] sites: JsValue,
 ) -> Result<JsInput, JsError> {
     const F: &str = "simulateInput";
     let setup = setup_of(F, setup)?;
     let noise = noise
         .unwrap_or(false)
         .then(|| NoiseModel::xsens(u64::from(seed.unwrap_or(1))));
-    let input = crate_simulate_input("the test motion", &motion.0, &setup, 25.0, None, noise)
-        .map_err(|e| js_error(F, e))?;
+    let sites = site_map(F, sites)?;
+    let input = simulate_input_with(
+        "the test motion",
+        &motion.0,
+        &setup,
+        25.0,
+        None,
+        noise,
+        sites.as_ref(),
+    )
+    .map_err(|e| js_error(F, e))?;
     let skeleton = skeleton_of(&motion.0).map_err(|e| js_error(F, e))?;
     Ok(JsInput { input, skeleton })
 }
@@ -908,9 +961,15 @@ pub fn reconstruction_motion(
 /// 2 foot states), reason: string | null}` — a motion the detector refuses (shorter
 /// than 3 s, say) gets every frame unreliable and the reason.
 #[wasm_bindgen(js_name = estimateContacts, unchecked_return_type = "EstimatedContacts")]
-pub fn estimate_contacts(motion: &JsMotion, frames: usize) -> Result<JsValue, JsError> {
-    let (c, reason) = crate_estimate_contacts("the test motion", &motion.0, frames, None)
-        .map_err(|e| js_error("estimateContacts", e))?;
+pub fn estimate_contacts(
+    motion: &JsMotion,
+    frames: usize,
+    #[wasm_bindgen(unchecked_param_type = "SiteMap | string | null")] sites: JsValue,
+) -> Result<JsValue, JsError> {
+    const F: &str = "estimateContacts";
+    let sites = site_map(F, sites)?;
+    let (c, reason) = crate_estimate_contacts("the test motion", &motion.0, frames, sites.as_ref())
+        .map_err(|e| js_error(F, e))?;
     Ok(object(&[
         ("contacts", Uint8Array::from(&states_u8(&c)[..]).into()),
         (

@@ -26,6 +26,8 @@
  * @property {string} query  SQL whose `motion_id` (else `id`) column selects the motions
  * @property {string} name  the stored base's
  * @property {boolean} [mirror]  add every clip mirrored
+ * @property {string} [sites]  a site map's JSON text, for skeletons whose joint names the
+ *   rules do not know (`fewimu reconstruct build --sites`)
  */
 
 /**

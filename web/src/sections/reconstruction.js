@@ -33,6 +33,8 @@ export function mountReconstruction(root, bridge = window.fewimu?.bridge) {
   const query = h('textarea', { id: 'rc-query', rows: 3, spellcheck: 'false', 'aria-label': 'SQL query selecting the base motions' });
   const baseName = h('input', { type: 'text', id: 'rc-name', 'aria-label': 'name of the base', placeholder: 'name' });
   const mirror = h('input', { type: 'checkbox', id: 'rc-mirror' });
+  const sitesText = h('textarea', { id: 'rc-sites', rows: 3, spellcheck: 'false', 'aria-label': 'site map (JSON)',
+    placeholder: '{"left ankle": {"joint": "shin_L", "towards": "foot_L", "share": 0.9}, "lower trunk": "pelvis"}' });
   const buildBtn = h('button', { type: 'button', class: 'primary', id: 'rc-build', title: 'the skeletal takes of the query’s motion_id (or id) column, at 25 Hz' }, 'Build base');
   const baseSel = h('select', { id: 'rc-base', 'aria-label': 'stored knowledge base' });
   const deleteBtn = h('button', { type: 'button', id: 'rc-delete' }, 'Delete');
@@ -56,6 +58,8 @@ export function mountReconstruction(root, bridge = window.fewimu?.bridge) {
     h('label', { class: 'field' }, h('span', { class: 'hint' }, 'Motions (SQL: a motion_id or id column)'), query),
     h('label', { class: 'field' }, h('span', { class: 'hint' }, 'Name'), baseName),
     h('label', { class: 'bm-check' }, mirror, ' add mirrored copies'),
+    h('details', { class: 'rc-sites' }, h('summary', { class: 'hint' }, 'Sensor sites (a skeleton whose joint names are not known)'),
+      h('label', { class: 'field' }, h('span', { class: 'hint' }, 'Site map, JSON: a joint per site, or {joint, towards, share}; sites left out are found by the rules'), sitesText)),
     buildBtn,
     h('label', { class: 'field' }, h('span', { class: 'hint' }, 'Stored bases'), baseSel),
     h('div', { class: 'row' }, deleteBtn),
@@ -208,7 +212,7 @@ export function mountReconstruction(root, bridge = window.fewimu?.bridge) {
     showError('');
     const mine = startJob('build', 'selecting the motions');
     try {
-      const out = await reconstruction.build({ query: query.value, name: baseName.value, mirror: mirror.checked },
+      const out = await reconstruction.build({ query: query.value, name: baseName.value, mirror: mirror.checked, sites: sitesText.value.trim() || undefined },
         { signal: mine.controller.signal, terminateOnAbort: true, onProgress });
       info.bases = out.bases;
       showBases(out.bases, out.name);

@@ -42,7 +42,7 @@ export function options(db, fewimu) {
  * done, total} per clip computed (mirrored copies count), then {stage: 'saving'}.
  * Takes whose joint layout differs from the first one's are skipped and listed.
  */
-export async function build(db, fewimu, database, { query, name, mirror = false }, ctx) {
+export async function build(db, fewimu, database, { query, name, mirror = false, sites = null }, ctx) {
   if (typeof query !== 'string' || !query.trim()) throw new Error('reconstructionBuild: the motion query is empty');
   const baseName = String(name ?? '').trim();
   if (!baseName) throw new Error('reconstructionBuild: the base needs a name');
@@ -54,7 +54,7 @@ export async function build(db, fewimu, database, { query, name, mirror = false 
   if (!takes.length) {
     throw new Error(`the query selects ${q.motionIds.length} motion${q.motionIds.length === 1 ? '' : 's'}, none with a skeletal (AMC or BVH) take: a base needs skeletal motions`);
   }
-  const builder = new fewimu.KnowledgeBaseBuilder(Boolean(mirror));
+  const builder = new fewimu.KnowledgeBaseBuilder(Boolean(mirror), sites || undefined);
   const used = [];
   const skipped = [];
   try {
@@ -146,14 +146,16 @@ export function run(db, fewimu, { base, motionId, setup = 'E', methods = ['olng'
     const kb = leftOut ? kbAll.without([meta.name]) : kbAll;
     if (leftOut) free.push(kb);
     ctx?.progress({ stage: 'input' });
-    const input = fewimu.simulateInput(motion, setup, Boolean(noise));
+    // A base built with a site map places the test motion's sensors by it too.
+    const sites = kb.sites;
+    const input = fewimu.simulateInput(motion, setup, Boolean(noise), undefined, sites);
     free.push(input);
     const frames = input.frames;
     const acc = input.acc;
     let contactStates = input.contactsReliable;
     let contactsNote = null;
     if (contacts === 'estimated') {
-      const est = fewimu.estimateContacts(motion, frames);
+      const est = fewimu.estimateContacts(motion, frames, sites);
       contactStates = est.contacts;
       contactsNote = est.reason;
     }
