@@ -166,25 +166,10 @@ impl GaitParams {
     }
 }
 
-/// Checked [`GaitParams`]: made only by [`GaitParams::check`], so holding one proves every
-/// parameter is in range.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct ValidGaitParams(GaitParams);
-
-impl ValidGaitParams {
-    /// The parameters.
-    pub fn params(&self) -> &GaitParams {
-        &self.0
-    }
-}
-
-impl std::ops::Deref for ValidGaitParams {
-    type Target = GaitParams;
-
-    fn deref(&self) -> &GaitParams {
-        &self.0
-    }
-}
+fewimu_signal::valid_params!(
+    #[derive(Debug, Clone, Copy, PartialEq)]
+    ValidGaitParams(GaitParams)
+);
 
 /// The detector's intermediate signals, for plotting and inspection.
 #[derive(Debug, Clone, Default)]

@@ -325,25 +325,10 @@ impl GaitParams {
     }
 }
 
-/// Checked [`GaitParams`]: made only by [`GaitParams::check`], so holding one proves every
-/// parameter is in range.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct ValidGaitParams(GaitParams);
-
-impl ValidGaitParams {
-    /// The parameters.
-    pub fn params(&self) -> &GaitParams {
-        &self.0
-    }
-}
-
-impl std::ops::Deref for ValidGaitParams {
-    type Target = GaitParams;
-
-    fn deref(&self) -> &GaitParams {
-        &self.0
-    }
-}
+fewimu_signal::valid_params!(
+    #[derive(Debug, Clone, Copy, PartialEq)]
+    ValidGaitParams(GaitParams)
+);
 
 /// Leg (hip joint) height as a fraction of body height (Winter 2009, Fig. 4.1).
 const LEG_LENGTH_PER_HEIGHT: f64 = 0.530;

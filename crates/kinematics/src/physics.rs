@@ -926,25 +926,10 @@ impl PhysicsParams {
     }
 }
 
-/// Checked [`PhysicsParams`]: made only by [`PhysicsParams::check`], so holding one proves every
-/// parameter is in range.
-#[derive(Debug, Clone, PartialEq)]
-pub struct ValidPhysicsParams(PhysicsParams);
-
-impl ValidPhysicsParams {
-    /// The parameters.
-    pub fn params(&self) -> &PhysicsParams {
-        &self.0
-    }
-}
-
-impl std::ops::Deref for ValidPhysicsParams {
-    type Target = PhysicsParams;
-
-    fn deref(&self) -> &PhysicsParams {
-        &self.0
-    }
-}
+fewimu_signal::valid_params!(
+    #[derive(Debug, Clone, PartialEq)]
+    ValidPhysicsParams(PhysicsParams)
+);
 
 /// Physics-based features of every frame.
 #[derive(Debug, Clone, PartialEq)]

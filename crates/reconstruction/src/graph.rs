@@ -63,25 +63,10 @@ impl GraphParams {
     }
 }
 
-/// Checked [`GraphParams`]: made only by [`GraphParams::check`], so holding one proves every
-/// parameter is in range.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub struct ValidGraphParams(GraphParams);
-
-impl ValidGraphParams {
-    /// The parameters.
-    pub fn params(&self) -> &GraphParams {
-        &self.0
-    }
-}
-
-impl std::ops::Deref for ValidGraphParams {
-    type Target = GraphParams;
-
-    fn deref(&self) -> &GraphParams {
-        &self.0
-    }
-}
+fewimu_signal::valid_params!(
+    #[derive(Debug, Clone, Copy, PartialEq, Eq)]
+    ValidGraphParams(GraphParams)
+);
 
 /// A node of the graph at the latest frame.
 #[derive(Debug, Clone, Copy, PartialEq)]

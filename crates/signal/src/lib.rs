@@ -29,6 +29,7 @@ mod gaps;
 mod magnitude;
 mod moving_average;
 mod resample;
+mod valid;
 
 pub use error::{Error, Result};
 pub use gaps::interpolate_gaps;
