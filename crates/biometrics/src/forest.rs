@@ -838,6 +838,16 @@ pub fn argmax(p: &[f64]) -> usize {
     best
 }
 
+/// A fit's targets: as many as the rows.
+fn one_target_per_row(targets: usize, rows: usize) -> Result<()> {
+    if targets != rows {
+        return Err(Error::Training(format!(
+            "{targets} targets for {rows} rows"
+        )));
+    }
+    Ok(())
+}
+
 impl ClassifierParams {
     /// Fits on `x` with class targets `y`; with `groups` (one per row, e.g. the subject)
     /// and [`ForestParams::group_bootstrap`], each tree's bootstrap draws groups.
@@ -847,13 +857,7 @@ impl ClassifierParams {
         y: &[usize],
         groups: Option<&[usize]>,
     ) -> Result<RandomForest> {
-        if y.len() != x.nrows() {
-            return Err(Error::Training(format!(
-                "{} targets for {} rows",
-                y.len(),
-                x.nrows()
-            )));
-        }
+        one_target_per_row(y.len(), x.nrows())?;
         let classes = y.iter().copied().max().map_or(0, |m| m + 1);
         if classes > MAX_CLASSES {
             return Err(Error::Training(format!(
@@ -882,13 +886,7 @@ impl RegressorParams {
         y: &[f64],
         groups: Option<&[usize]>,
     ) -> Result<RandomForest> {
-        if y.len() != x.nrows() {
-            return Err(Error::Training(format!(
-                "{} targets for {} rows",
-                y.len(),
-                x.nrows()
-            )));
-        }
+        one_target_per_row(y.len(), x.nrows())?;
         if let Some(i) = y.iter().position(|v| !v.is_finite()) {
             return Err(Error::Training(format!(
                 "target {i} is {}, not a finite number",
