@@ -26,9 +26,9 @@ CREATE TABLE IF NOT EXISTS actors (
 );
 
 CREATE TABLE IF NOT EXISTS actors_motion (
-    actor_id  INTEGER NOT NULL REFERENCES actors (id),
+    actors_id INTEGER NOT NULL REFERENCES actors (id),
     motion_id INTEGER NOT NULL REFERENCES motion (id),
-    PRIMARY KEY (actor_id, motion_id)
+    PRIMARY KEY (actors_id, motion_id)
 );
 
 -- Hierarchical annotation vocabulary: a keyword's parent is a broader keyword.

@@ -17,37 +17,37 @@ CREATE TABLE IF NOT EXISTS xsens_file (
     path        TEXT    NOT NULL,
     frame_count INTEGER NOT NULL CHECK (frame_count >= 0),
     frame_rate  REAL    NOT NULL CHECK (frame_rate > 0),   -- Hz
-    sync_frame  INTEGER
+    sync_frame  REAL         -- s: the time in this file that is time 0 of the motion (frame = sync_frame × frame_rate)
 );
 
 -- One row per frame × sensor: orientation quaternion (sensor to global, w first),
 -- acceleration m/s², angular rate rad/s, magnetic field in the device's arbitrary
 -- units (normalised to the field at calibration). NULL where a file lacks a channel.
 CREATE TABLE IF NOT EXISTS xsens_data (
-    file_id   INTEGER NOT NULL REFERENCES xsens_file (id),
+    xsens_file_id   INTEGER NOT NULL REFERENCES xsens_file (id),
     frame     INTEGER NOT NULL CHECK (frame >= 0),
     sensor_id INTEGER NOT NULL REFERENCES xsens_info (id),
-    ori_w REAL, ori_x REAL, ori_y REAL, ori_z REAL,
-    acc_x_mps2 REAL, acc_y_mps2 REAL, acc_z_mps2 REAL,
-    gyr_x_rads REAL, gyr_y_rads REAL, gyr_z_rads REAL,
-    mag_x_au REAL, mag_y_au REAL, mag_z_au REAL,
-    PRIMARY KEY (file_id, frame, sensor_id)
+    sens_ornt_w REAL, sens_ornt_x REAL, sens_ornt_y REAL, sens_ornt_z REAL,
+    sens_acc_x REAL, sens_acc_y REAL, sens_acc_z REAL,     -- m/s²
+    sens_gyr_x REAL, sens_gyr_y REAL, sens_gyr_z REAL,     -- rad/s
+    sens_mag_x REAL, sens_mag_y REAL, sens_mag_z REAL,     -- arbitrary units
+    PRIMARY KEY (xsens_file_id, frame, sensor_id)
 ) WITHOUT ROWID;
 
 -- Which joint of the mocap skeleton a sensor was attached to in one recording (human
 -- recordings move sensors between sessions).
 CREATE TABLE IF NOT EXISTS name_map (
-    file_id   INTEGER NOT NULL REFERENCES xsens_file (id),
+    xsens_file_id   INTEGER NOT NULL REFERENCES xsens_file (id),
     sensor_id INTEGER NOT NULL REFERENCES xsens_info (id),
     joint_id  INTEGER NOT NULL REFERENCES joints (id),
-    PRIMARY KEY (file_id, sensor_id)
+    PRIMARY KEY (xsens_file_id, sensor_id)
 );
 
 -- Constant rotation from the bone's frame to the sensor's frame in one recording
 -- (sensor-to-segment calibration), unit quaternion, w first.
 CREATE TABLE IF NOT EXISTS bone_sens_offset (
-    file_id   INTEGER NOT NULL REFERENCES xsens_file (id),
+    xsens_file_id   INTEGER NOT NULL REFERENCES xsens_file (id),
     sensor_id INTEGER NOT NULL REFERENCES xsens_info (id),
     q_w REAL NOT NULL, q_x REAL NOT NULL, q_y REAL NOT NULL, q_z REAL NOT NULL,
-    PRIMARY KEY (file_id, sensor_id)
+    PRIMARY KEY (xsens_file_id, sensor_id)
 );

@@ -18,9 +18,9 @@ CREATE TABLE IF NOT EXISTS imu_recording (
 -- quaternion), sensor frame to the device's earth frame; beside `imu_data`'s row of the
 -- same file, frame and sensor.
 CREATE TABLE IF NOT EXISTS imu_orientation (
-    file_id   INTEGER NOT NULL REFERENCES imu_file (id),
+    imu_file_id   INTEGER NOT NULL REFERENCES imu_file (id),
     frame     INTEGER NOT NULL CHECK (frame >= 0),
     sensor_id INTEGER NOT NULL REFERENCES imu_sensor (id),
     quat_w REAL NOT NULL, quat_x REAL NOT NULL, quat_y REAL NOT NULL, quat_z REAL NOT NULL,
-    PRIMARY KEY (file_id, frame, sensor_id)
+    PRIMARY KEY (imu_file_id, frame, sensor_id)
 ) WITHOUT ROWID;

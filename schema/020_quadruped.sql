@@ -10,7 +10,7 @@ CREATE TABLE IF NOT EXISTS animal_type (
 CREATE TABLE IF NOT EXISTS animal (
     id             INTEGER PRIMARY KEY,
     name           TEXT NOT NULL UNIQUE,     -- e.g. 'Gaia'
-    animal_type_id INTEGER NOT NULL REFERENCES animal_type (id),
+    type_id        INTEGER NOT NULL REFERENCES animal_type (id),
     sex            TEXT CHECK (sex IN ('F', 'M')),
     age_years      REAL,
     height_cm      REAL,                     -- at the withers
@@ -32,11 +32,11 @@ CREATE TABLE IF NOT EXISTS camera (
 
 -- Which cameras filmed a motion, and the video file of each.
 CREATE TABLE IF NOT EXISTS motion_camera (
-    motion_id  INTEGER NOT NULL REFERENCES motion (id),
-    camera_id  INTEGER NOT NULL REFERENCES camera (id),
+    m_id       INTEGER NOT NULL REFERENCES motion (id),
+    c_id       INTEGER NOT NULL REFERENCES camera (id),
     path       TEXT,
-    sync_frame INTEGER,
-    PRIMARY KEY (motion_id, camera_id)
+    sync_frame REAL,        -- s: the time in this file that is time 0 of the motion (frame = sync_frame × frame_rate)
+    PRIMARY KEY (m_id, c_id)
 );
 
 -- Delsys Trigno sensors: each carries an accelerometer (delsys_*) and an EMG electrode
@@ -55,15 +55,15 @@ CREATE TABLE IF NOT EXISTS delsys_file (
     path        TEXT    NOT NULL,
     frame_count INTEGER NOT NULL CHECK (frame_count >= 0),
     frame_rate  REAL    NOT NULL CHECK (frame_rate > 0),   -- Hz
-    sync_frame  INTEGER
+    sync_frame  REAL         -- s: the time in this file that is time 0 of the motion (frame = sync_frame × frame_rate)
 );
 
 CREATE TABLE IF NOT EXISTS delsys_data (
-    file_id   INTEGER NOT NULL REFERENCES delsys_file (id),
+    delsys_file_id   INTEGER NOT NULL REFERENCES delsys_file (id),
     frame     INTEGER NOT NULL CHECK (frame >= 0),
     sensor_id INTEGER NOT NULL REFERENCES delsys_info (id),
     acc_x_mps2 REAL, acc_y_mps2 REAL, acc_z_mps2 REAL,
-    PRIMARY KEY (file_id, frame, sensor_id)
+    PRIMARY KEY (delsys_file_id, frame, sensor_id)
 ) WITHOUT ROWID;
 
 CREATE TABLE IF NOT EXISTS delsys_emg_file (
@@ -72,13 +72,13 @@ CREATE TABLE IF NOT EXISTS delsys_emg_file (
     path        TEXT    NOT NULL,
     frame_count INTEGER NOT NULL CHECK (frame_count >= 0),
     frame_rate  REAL    NOT NULL CHECK (frame_rate > 0),   -- Hz
-    sync_frame  INTEGER
+    sync_frame  REAL         -- s: the time in this file that is time 0 of the motion (frame = sync_frame × frame_rate)
 );
 
 CREATE TABLE IF NOT EXISTS delsys_emg_data (
-    file_id   INTEGER NOT NULL REFERENCES delsys_emg_file (id),
+    delsys_emg_file_id   INTEGER NOT NULL REFERENCES delsys_emg_file (id),
     frame     INTEGER NOT NULL CHECK (frame >= 0),
     sensor_id INTEGER NOT NULL REFERENCES delsys_info (id),
     emg_v     REAL,                          -- volts
-    PRIMARY KEY (file_id, frame, sensor_id)
+    PRIMARY KEY (delsys_emg_file_id, frame, sensor_id)
 ) WITHOUT ROWID;

@@ -28,8 +28,8 @@ CREATE INDEX IF NOT EXISTS amc_data_joint_idx ON amc_data (joint_id);
 CREATE INDEX IF NOT EXISTS c3d_file_motion_idx ON c3d_file (motion_id);
 CREATE INDEX IF NOT EXISTS c3d_data_marker_idx ON c3d_data (marker_id);
 
--- 011_c3d_analog.sql (the other tables' keys lead with file_id)
-CREATE INDEX IF NOT EXISTS c3d_event_file_idx ON c3d_event (file_id);
+-- 011_c3d_analog.sql (the other tables' keys lead with c3d_file_id)
+CREATE INDEX IF NOT EXISTS c3d_event_file_idx ON c3d_event (c3d_file_id);
 
 -- 012_sources.sql
 CREATE INDEX IF NOT EXISTS source_file_motion_idx ON source_file (motion_id);

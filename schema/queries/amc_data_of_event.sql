@@ -15,12 +15,12 @@ takes AS (
     JOIN annotations an ON an.motion_id = m.id
     JOIN under u ON u.id = an.keyword_id
     JOIN actors_motion am ON am.motion_id = m.id
-    JOIN actors a ON a.id = am.actor_id
+    JOIN actors a ON a.id = am.actors_id
     WHERE a.name = :actor AND m.source = :source
 )
-SELECT f.motion_id, d.file_id, d.frame, j.name AS joint, d.tx, d.ty, d.tz, d.rx, d.ry, d.rz
+SELECT f.motion_id, d.amc_file_id, d.frame, j.name AS joint, d.tx, d.ty, d.tz, d.rx, d.ry, d.rz
 FROM takes t
 JOIN amc_file f ON f.motion_id = t.id
-JOIN amc_data d ON d.file_id = f.id
+JOIN amc_data d ON d.amc_file_id = f.id
 JOIN joints j ON j.id = d.joint_id
-ORDER BY d.file_id, d.frame, d.joint_id;
+ORDER BY d.amc_file_id, d.frame, d.joint_id;

@@ -15,7 +15,7 @@ takes AS (
     JOIN annotations an ON an.motion_id = m.id
     JOIN under u ON u.id = an.keyword_id
     JOIN actors_motion am ON am.motion_id = m.id
-    JOIN actors a ON a.id = am.actor_id
+    JOIN actors a ON a.id = am.actors_id
     WHERE a.name = :actor AND m.source = :source
 )
 SELECT f.motion_id, f.id AS file_id, b.frame_count, b.channel_count, b.channels, b.data

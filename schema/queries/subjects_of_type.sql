@@ -4,6 +4,6 @@
 -- param: type text = dog
 SELECT an.id, an.name, an.sex, an.age_years, an.height_cm, an.weight_kg
 FROM animal an
-JOIN animal_type t ON t.id = an.animal_type_id
+JOIN animal_type t ON t.id = an.type_id
 WHERE t.name = :type
 ORDER BY an.name;

@@ -49,11 +49,11 @@ export function dropIndexes(db) {
 export function retrieval(db, now, takes = 100) {
   const files = db.exec(`SELECT f.id FROM amc_file f JOIN frame_blob b ON b.file_table = 'amc_file' AND b.file_id = f.id ORDER BY f.id LIMIT ${takes}`)[0]?.values.map((r) => r[0]) ?? [];
   if (!files.length) return null;
-  const rows = db.exec(`SELECT count(*) FROM amc_data WHERE file_id IN (${files.join(',')})`)[0].values[0][0];
+  const rows = db.exec(`SELECT count(*) FROM amc_data WHERE amc_file_id IN (${files.join(',')})`)[0].values[0][0];
   // Baseline: sql.js's row API, one get() per amc_data row, values copied into the array.
   let t = now();
   let check1 = 0;
-  const st = db.prepare('SELECT tx, ty, tz, rx, ry, rz FROM amc_data WHERE file_id = ? ORDER BY frame, joint_id');
+  const st = db.prepare('SELECT tx, ty, tz, rx, ry, rz FROM amc_data WHERE amc_file_id = ? ORDER BY frame, joint_id');
   for (const id of files) {
     st.bind([id]);
     const chunks = [];

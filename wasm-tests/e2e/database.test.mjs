@@ -35,7 +35,7 @@ function makeImage(motions, synthesized, label) {
   db.run("INSERT INTO actors (id, name, gender) VALUES (1, 'bd', 'M'), (2, 'mm', 'F'), (3, 'tr', 'M')");
   for (let i = 0; i < motions; i++) {
     db.run('INSERT INTO motion (id, name, file_type, source, synthesized) VALUES (?, ?, ?, ?, ?)', [i + 1, `${label}_${String(i).padStart(3, '0')}`, 'amc', 'HDM05', synthesized ? 1 : 0]);
-    db.run('INSERT INTO actors_motion (actor_id, motion_id) VALUES (?, ?)', [1 + (i % 3), i + 1]);
+    db.run('INSERT INTO actors_motion (actors_id, motion_id) VALUES (?, ?)', [1 + (i % 3), i + 1]);
     db.run("INSERT INTO annotations (annotator, timestamp, startframe, endframe, motion_id, keyword_id) VALUES ('test', '2024-01-01T00:00:00Z', 0, 99, ?, ?)", [i + 1, KEYWORDS[i % 5]]);
   }
   db.exec('COMMIT');
@@ -148,7 +148,8 @@ test('a saved query fills the editor and a parameter form; Run binds the values 
   const { page } = site;
   const names = await page.$$eval('#query-saved option', (os) => os.map((o) => o.value).filter(Boolean));
   const saved = fewimu.savedQueries();
-  assert.deepEqual(names.sort(), saved.map((q) => q.name).sort(), 'every saved query is offered');
+  const printed = fewimu.dissertationQueries().map((q) => `dissertation:${q.id}`);
+  assert.deepEqual(names.sort(), [...saved.map((q) => q.name), ...printed].sort(), 'every saved query and every query of the dissertation is offered');
   await page.selectOption('#query-saved', 'motions_of_event');
   const q = saved.find((s) => s.name === 'motions_of_event');
   assert.equal(await page.inputValue('textarea.sql'), q.sql);
@@ -172,6 +173,16 @@ test('a saved query fills the editor and a parameter form; Run binds the values 
   await page.keyboard.press('Enter');
   const sports = motionsUnder(images.a, 'sports');
   await page.waitForFunction((n) => document.querySelector('.results .range')?.textContent === `rows 1–${n} of ${n}`, sports);
+  // A query of the dissertation as printed: no parameters, its names, the same answer.
+  await page.selectOption('#query-saved', 'dissertation:human-2');
+  const human2 = fewimu.dissertationQueries().find((q) => q.id === 'human-2');
+  assert.equal(await page.inputValue('textarea.sql'), human2.sql);
+  assert.equal(await page.isHidden('#query-params'), true, 'no parameter form');
+  await page.click('.query-panel button:has-text("Run")');
+  const keywords = await count('SELECT count(*) FROM keywords');
+  await page.waitForFunction((n) => document.querySelector('.results .range')?.textContent === `rows 1–${Math.min(n, 100)} of ${n}`, keywords, { timeout: 10_000 })
+    .catch(async (err) => assert.fail(`${keywords} keywords; the console says: ${await page.textContent('.results')} (${err.message})`));
+  await page.selectOption('#query-saved', 'motions_of_event');
 });
 
 test('Explain shows the query plan as a tree with the same bound values', async () => {
@@ -260,6 +271,14 @@ test('the database persists across reloads; download gives the same bytes; disca
   assert.match(await page.textContent('#db-select option:checked'), /mine\.sqlite \(local file\)/);
   assert.match(await page.textContent('#db-note'), /the file mine\.sqlite/);
   assert.equal(await count("SELECT count(*) FROM actors WHERE name = 'survives-cancel'"), 1);
+
+  // An image of the previous schema opens migrated, and the Library says what was done.
+  page.once('dialog', (d) => d.accept());
+  const v1 = readFileSync(join(ROOT, 'crates/motiondb/tests/fixtures/schema_v1.sqlite'));
+  await page.setInputFiles('.db-panel input[type="file"]', { name: 'old.sqlite', mimeType: 'application/vnd.sqlite3', buffer: v1 });
+  await page.waitForFunction(() => document.querySelector('#db-info').textContent.includes('old.sqlite'));
+  assert.match(await page.textContent('.db-panel .warn'), /old\.sqlite: migrated an image of schema version 1 .* columns renamed, \d+ sync frames converted to seconds, 2 frame blobs/);
+  assert.equal(await count("SELECT count(*) FROM c3d_data d JOIN markers mk ON mk.id = d.marker_id WHERE d.c3d_file_id = 900 AND mk.label = 'RFHD'"), 2);
 
   page.once('dialog', (d) => d.accept());
   await page.click('#db-discard');

@@ -58,8 +58,8 @@ test('importFiles in Node fills the tables exactly as the native importer', { sk
   for (const sql of [
     'SELECT sum(rx), sum(ry), sum(rz), sum(tx) FROM amc_data',
     'SELECT sum(com_y_m), sum(zmp_x_m), sum(ang_mom_y_kgm2ps) FROM physics_based_features',
-    'SELECT sum(x_m), sum(z_m), count(residual) FROM c3d_data',
-    'SELECT sum(acc_x_mps2), sum(ori_w) FROM xsens_data',
+    'SELECT sum(x), sum(z), count(residual) FROM c3d_data',
+    'SELECT sum(sens_acc_x), sum(sens_ornt_w) FROM xsens_data',
   ]) assert.deepEqual(sum(db, sql), sum(other, sql), sql);
   // Demographics from participants.csv reached the actors.
   const v = db.exec("SELECT gender, height_cm, age_years FROM actors WHERE name = 'voisard-1'")[0].values[0];
@@ -76,6 +76,14 @@ test('importFiles in Node fills the tables exactly as the native importer', { sk
     st.free();
     const nat = JSON.parse(execFileSync(cli(), ['query', out, '--saved', q.name, '--json'], { encoding: 'utf8' }));
     assert.equal(n, nat.row_count, q.name);
+  }
+  // The dissertation's queries as printed: the same answer as the native CLI.
+  const printed = fewimu.dissertationQueries();
+  assert.equal(printed.filter((q) => !q.id.startsWith('extra-')).length, 11);
+  for (const q of printed) {
+    const n = db.exec(q.sql)[0]?.values.length ?? 0;
+    const nat = JSON.parse(execFileSync(cli(), ['query', out, '--sql', q.sql, '--json'], { encoding: 'utf8' }));
+    assert.equal(n, nat.row_count, q.id);
   }
   assert.throws(() => fewimu.bindSavedQuery('all_actors', { nope: '1' }), /bindSavedQuery: .*no parameter 'nope'/);
   assert.throws(() => fewimu.importFiles(db, ['a'], [], {}), /importFiles: 1 paths but 0 file contents/);
@@ -161,5 +169,26 @@ test('loadSkeletalTake gives the motion of the file it was imported from', { ski
   assert.throws(() => fewimu.loadSkeletalTake(db, 'c3d_file', 1), /loadSkeletalTake: no skeletal take in table 'c3d_file'/);
   assert.throws(() => fewimu.loadSkeletalTake(db, 'amc_file', 1.5), /loadSkeletalTake: fileId must be a whole number/);
   for (const m of [stored, file, bvh]) m.free();
+  db.close();
+});
+
+test('an image of the previous schema is migrated in sql.js as natively', async () => {
+  const fewimu = await import(join(ROOT, 'pkg/node.js'));
+  const SQL = await initSqlJs();
+  const fixture = join(ROOT, 'crates/motiondb/tests/fixtures/schema_v1.sqlite');
+  const db = new SQL.Database(new Uint8Array(readFileSync(fixture)));
+  assert.throws(() => db.exec('SELECT label FROM markers'), /no such column: label/);
+  const done = fewimu.migrateDatabase(db);
+  assert.ok(done.renamed.includes('markers.name → label'), JSON.stringify(done.renamed));
+  assert.ok(done.renamed.length >= 30, `${done.renamed.length}`);
+  assert.equal(done.blobs, 2);
+  assert.match(done.summary, /columns renamed/);
+  const [[label, x]] = db.exec("SELECT mk.label, d.x FROM c3d_data d JOIN markers mk ON mk.id = d.marker_id WHERE d.c3d_file_id = 900 AND d.frame = 1 AND mk.label = 'RFHD'")[0].values;
+  assert.deepEqual([label, x], ['RFHD', 0.31]);
+  assert.equal(db.exec('SELECT sync_frame FROM c3d_file WHERE id = 900')[0].values[0][0], 0.1);
+  // The schema then applies on top, and a second migration has nothing to do.
+  db.exec(fewimu.schemaSql());
+  assert.deepEqual(fewimu.migrateDatabase(db).renamed, []);
+  for (const q of fewimu.dissertationQueries()) db.exec(q.sql);
   db.close();
 });

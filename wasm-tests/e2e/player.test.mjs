@@ -32,7 +32,7 @@ function expectedMotions(db, { actor, keyword }) {
   }
   const annotated = new Set(db.exec('SELECT motion_id, keyword_id FROM annotations')[0].values.filter(([, k]) => ids.has(k)).map(([m]) => m));
   const byActor = actor
-    ? new Set(db.exec('SELECT am.motion_id FROM actors_motion am JOIN actors a ON a.id = am.actor_id WHERE a.name = ?', [actor])[0]?.values.map((r) => r[0]) ?? [])
+    ? new Set(db.exec('SELECT am.motion_id FROM actors_motion am JOIN actors a ON a.id = am.actors_id WHERE a.name = ?', [actor])[0]?.values.map((r) => r[0]) ?? [])
     : null;
   const names = Object.fromEntries(db.exec('SELECT id, name FROM motion')[0].values);
   return [...annotated].filter((m) => !byActor || byActor.has(m)).map((m) => names[m]).sort();
@@ -251,7 +251,7 @@ test('an AMC with its C3D: markers with labels on hover, time-aligned with the s
   await page.$$eval('#ps-results input', (els) => els.forEach((e) => (e.checked = e.closest('li').textContent.includes('HDM_dg_06-03_03_120'))));
   await page.dispatchEvent('#ps-results', 'change');
   await loadChecked(page, 1);
-  const [labels] = real.exec("SELECT count(*) FROM markers k WHERE k.id IN (SELECT DISTINCT marker_id FROM c3d_data d JOIN c3d_file f ON f.id = d.file_id JOIN motion m ON m.id = f.motion_id WHERE m.name = 'HDM_dg_06-03_03_120')")[0].values[0];
+  const [labels] = real.exec("SELECT count(*) FROM markers k WHERE k.id IN (SELECT DISTINCT marker_id FROM c3d_data d JOIN c3d_file f ON f.id = d.c3d_file_id JOIN motion m ON m.id = f.motion_id WHERE m.name = 'HDM_dg_06-03_03_120')")[0].values[0];
   const info = await page.evaluate(() => {
     const e = window.fewimu.sections.viewer.entries[0];
     return { markers: e.markers.count, joints: e.skeleton.joints, frames: [e.markers.frames, e.skeleton.frames] };
@@ -310,8 +310,8 @@ test('an AMC with its C3D: markers with labels on hover, time-aligned with the s
 
 test('a marker-only C3D plays, and its events sit on the annotation track', { skip }, async () => {
   const { page } = site;
-  const [[motionId, name, rate, events]] = real.exec("SELECT m.id, m.name, f.frame_rate, count(e.id) FROM motion m JOIN c3d_file f ON f.motion_id = m.id JOIN c3d_event e ON e.file_id = f.id WHERE e.frame IS NOT NULL GROUP BY m.id ORDER BY count(e.id) DESC LIMIT 1")[0].values;
-  const ev = real.exec('SELECT e.frame, e.label, e.context FROM c3d_event e JOIN c3d_file f ON f.id = e.file_id WHERE f.motion_id = ? ORDER BY e.time_s', [motionId])[0].values;
+  const [[motionId, name, rate, events]] = real.exec("SELECT m.id, m.name, f.frame_rate, count(e.id) FROM motion m JOIN c3d_file f ON f.motion_id = m.id JOIN c3d_event e ON e.c3d_file_id = f.id WHERE e.frame IS NOT NULL GROUP BY m.id ORDER BY count(e.id) DESC LIMIT 1")[0].values;
+  const ev = real.exec('SELECT e.frame, e.label, e.context FROM c3d_event e JOIN c3d_file f ON f.id = e.c3d_file_id WHERE f.motion_id = ? ORDER BY e.time_s', [motionId])[0].values;
   await page.evaluate((id) => window.fewimu.sections.viewer.player.loadIds([id]), motionId);
   await page.waitForFunction(() => document.querySelector('#viewer').dataset.loaded === '1' && !document.querySelector('#viewer').dataset.loading);
   assert.match(await page.textContent('#pl-legend'), new RegExp(name.replace(/[.*+?^${}()|[\]\\]/g, '\\$&')));

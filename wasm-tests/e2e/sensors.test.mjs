@@ -245,11 +245,11 @@ test('three sensors recorded through garbage, corruption, drops, split frames an
   // The database: every delivered sample, equal as f32, frame = counter − the first one.
   const q = await page.evaluate((id) => window.fewimu.bridge.call('sql', {
     sql: `SELECT j.name, d.frame, d.acc_x_mps2, d.acc_y_mps2, d.acc_z_mps2, d.gyr_x_rads, d.gyr_y_rads, d.gyr_z_rads, d.mag_x_ut, d.mag_y_ut, d.mag_z_ut
-            FROM imu_file f JOIN imu_data d ON d.file_id = f.id LEFT JOIN joints j ON j.id = d.joint_id WHERE f.motion_id = ? ORDER BY f.id, d.frame`,
+            FROM imu_file f JOIN imu_data d ON d.imu_file_id = f.id LEFT JOIN joints j ON j.id = d.joint_id WHERE f.motion_id = ? ORDER BY f.id, d.frame`,
     params: [id],
   }), motionId);
   const stored = q.statements[0].rows;
-  const diag = await page.evaluate((id) => window.fewimu.bridge.call('sql', { sql: `SELECT f.id, f.path, f.frame_count, count(d.frame), min(d.frame), max(d.frame), group_concat(DISTINCT coalesce(d.joint_id, 'null')) FROM imu_file f LEFT JOIN imu_data d ON d.file_id = f.id WHERE f.motion_id = ? GROUP BY f.id`, params: [id] }), motionId);
+  const diag = await page.evaluate((id) => window.fewimu.bridge.call('sql', { sql: `SELECT f.id, f.path, f.frame_count, count(d.frame), min(d.frame), max(d.frame), group_concat(DISTINCT coalesce(d.joint_id, 'null')) FROM imu_file f LEFT JOIN imu_data d ON d.imu_file_id = f.id WHERE f.motion_id = ? GROUP BY f.id`, params: [id] }), motionId);
   console.log(`# stored files: ${JSON.stringify(diag.statements[0].rows)}`);
   const expected = {
     lowerback: [...a1.delivered, ...a2.delivered],
@@ -268,7 +268,7 @@ test('three sensors recorded through garbage, corruption, drops, split frames an
   }
   // The Xbus quaternions are in imu_orientation, one per sample, exactly; the line sensors sent none.
   const oq = await page.evaluate((id) => window.fewimu.bridge.call('sql', {
-    sql: 'SELECT o.frame, o.quat_w, o.quat_x, o.quat_y, o.quat_z FROM imu_file f JOIN imu_orientation o ON o.file_id = f.id WHERE f.motion_id = ? ORDER BY f.id, o.frame',
+    sql: 'SELECT o.frame, o.quat_w, o.quat_x, o.quat_y, o.quat_z FROM imu_file f JOIN imu_orientation o ON o.imu_file_id = f.id WHERE f.motion_id = ? ORDER BY f.id, o.frame',
     params: [id],
   }), motionId);
   const orientations = oq.statements[0].rows;

@@ -9,7 +9,18 @@ use fewimu_motiondb::{
 use std::io::Write;
 use std::path::{Path, PathBuf};
 
-/// A database named on the command line: a SQLite file or a `postgres://` URL.
+/// Migrates an image of an older schema in place (`fewimu_motiondb::migrate`), saying so
+/// on stderr.
+fn migrate_reporting(e: &mut dyn Engine, db: &str) -> Result<(), Error> {
+    let done = fewimu_motiondb::migrate::migrate(e).map_err(|er| Error::Db(db.to_owned(), er))?;
+    if !done.is_empty() {
+        eprintln!("warning: {db}: {}", done.summary());
+    }
+    Ok(())
+}
+
+/// A database named on the command line: a SQLite file or a `postgres://` URL; an
+/// existing image of an older schema is migrated.
 pub fn open(db: &str) -> Result<(Box<dyn Engine>, bool), Error> {
     if db.starts_with("postgres://") || db.starts_with("postgresql://") {
         let e = PgEngine::connect(db).map_err(|e| Error::Db(db.to_owned(), e))?;
@@ -24,6 +35,9 @@ pub fn open(db: &str) -> Result<(Box<dyn Engine>, bool), Error> {
             .and_then(|r| r.get::<i64>(0, 0))
             .map_err(|e| Error::Db(db.to_owned(), e))?
             == 0;
+        if !fresh {
+            migrate_reporting(e.as_mut(), db)?;
+        }
         Ok((e, fresh))
     } else {
         let fresh = !Path::new(db).exists();
@@ -39,7 +53,11 @@ pub fn open(db: &str) -> Result<(Box<dyn Engine>, bool), Error> {
             "PRAGMA journal_mode = MEMORY; PRAGMA synchronous = OFF; PRAGMA cache_size = -65536",
         )
         .map_err(|e| Error::Db(db.to_owned(), e))?;
-        Ok((Box::new(e), fresh))
+        let mut e: Box<dyn Engine> = Box::new(e);
+        if !fresh {
+            migrate_reporting(e.as_mut(), db)?;
+        }
+        Ok((e, fresh))
     }
 }
 

@@ -25,7 +25,7 @@ const DEMO_TREES: usize = 100;
 pub fn base_query() -> String {
     format!(
         "SELECT m.id FROM motion m WHERE m.source = '{DEMO_SOURCE}' AND NOT EXISTS \
-         (SELECT 1 FROM actors_motion am JOIN actors a ON a.id = am.actor_id \
+         (SELECT 1 FROM actors_motion am JOIN actors a ON a.id = am.actors_id \
          WHERE am.motion_id = m.id AND a.name = '{HELD_OUT_ACTOR}') ORDER BY m.id"
     )
 }
@@ -83,10 +83,10 @@ fn lower_back_recordings(e: &mut dyn Engine, db: &str) -> Result<Vec<Labelled>, 
     let files = e
         .query(
             "SELECT f.id, f.frame_rate, a.name, a.gender, a.height_cm, a.age_years FROM imu_file f \
-             JOIN actors_motion am ON am.motion_id = f.motion_id JOIN actors a ON a.id = am.actor_id \
+             JOIN actors_motion am ON am.motion_id = f.motion_id JOIN actors a ON a.id = am.actors_id \
              JOIN motion m ON m.id = f.motion_id \
              WHERE m.source = ?1 AND a.name <> ?2 AND EXISTS (SELECT 1 FROM imu_data d JOIN joints j \
-             ON j.id = d.joint_id WHERE d.file_id = f.id AND j.name = 'lowerback') ORDER BY f.id",
+             ON j.id = d.joint_id WHERE d.imu_file_id = f.id AND j.name = 'lowerback') ORDER BY f.id",
             &[DEMO_SOURCE.into(), HELD_OUT_ACTOR.into()],
         )
         .map_err(dberr)?;
@@ -97,7 +97,7 @@ fn lower_back_recordings(e: &mut dyn Engine, db: &str) -> Result<Vec<Labelled>, 
         let rows = e
             .query(
                 "SELECT acc_x_mps2, acc_y_mps2, acc_z_mps2, gyr_x_rads, gyr_y_rads, gyr_z_rads \
-                 FROM imu_data WHERE file_id = ?1 ORDER BY frame",
+                 FROM imu_data WHERE imu_file_id = ?1 ORDER BY frame",
                 &[file.into()],
             )
             .map_err(dberr)?;

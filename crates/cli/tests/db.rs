@@ -188,7 +188,7 @@ fn demo_db_holds_a_base_and_a_model_without_the_held_out_subject() {
     let held_in_base: i64 = c
         .query_row(
             "SELECT count(*) FROM knowledge_base_motion k JOIN actors_motion am ON am.motion_id = k.motion_id \
-             JOIN actors a ON a.id = am.actor_id WHERE a.name = ?1",
+             JOIN actors a ON a.id = am.actors_id WHERE a.name = ?1",
             [HELD_OUT_ACTOR],
             |r| r.get(0),
         )
@@ -220,8 +220,8 @@ fn demo_db_holds_a_base_and_a_model_without_the_held_out_subject() {
     let mut st = c
         .prepare(
             "SELECT d.acc_x_mps2, d.acc_y_mps2, d.acc_z_mps2, d.gyr_x_rads, d.gyr_y_rads, d.gyr_z_rads, f.frame_rate \
-             FROM imu_data d JOIN imu_file f ON f.id = d.file_id JOIN joints j ON j.id = d.joint_id \
-             JOIN actors_motion am ON am.motion_id = f.motion_id JOIN actors a ON a.id = am.actor_id \
+             FROM imu_data d JOIN imu_file f ON f.id = d.imu_file_id JOIN joints j ON j.id = d.joint_id \
+             JOIN actors_motion am ON am.motion_id = f.motion_id JOIN actors a ON a.id = am.actors_id \
              WHERE a.name = ?1 AND j.name = 'lowerback' ORDER BY f.id, d.frame",
         )
         .unwrap();
@@ -247,4 +247,32 @@ fn demo_db_holds_a_base_and_a_model_without_the_held_out_subject() {
     assert_eq!(p.steps, seg.steps.len());
     assert!(p.classes[0].is_some(), "a gender estimate");
     let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// An image of the previous schema (the motiondb fixture) is migrated when a command
+/// opens it, with a warning, and then answers the dissertation's names.
+#[test]
+fn an_old_image_is_migrated_when_opened() {
+    let dir = scratch("migrate");
+    let db = dir.join("v1.sqlite");
+    let fixture = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../motiondb/tests/fixtures/schema_v1.sqlite");
+    std::fs::copy(fixture, &db).unwrap();
+    let db_s = db.to_str().unwrap();
+    let sql = "SELECT mk.label, d.x FROM c3d_data d JOIN markers mk ON mk.id = d.marker_id \
+               WHERE d.c3d_file_id = 900 AND d.frame = 1 ORDER BY mk.label";
+    let q = fewimu(&["query", db_s, "--sql", sql, "--json"]);
+    assert!(q.status.success(), "{}", String::from_utf8_lossy(&q.stderr));
+    let err = String::from_utf8_lossy(&q.stderr);
+    assert!(
+        err.contains("warning:") && err.contains("v1.sqlite") && err.contains("columns renamed"),
+        "{err}"
+    );
+    let r = json(&q);
+    assert_eq!(r["rows"][1][0], "RFHD");
+    assert_eq!(r["rows"][1][1], 0.31);
+    // The second time there is nothing to say.
+    let again = fewimu(&["query", db_s, "--saved", "all_actors", "--json"]);
+    assert!(again.status.success());
+    assert!(!String::from_utf8_lossy(&again.stderr).contains("migrated"));
 }

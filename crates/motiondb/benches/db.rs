@@ -31,7 +31,8 @@ fn fresh(indexes: Indexes) -> SqliteEngine {
     db
 }
 
-const INSERT: &str = "INSERT INTO amc_data (file_id, frame, joint_id, tx, ty, tz, rx, ry, rz, l) \
+const INSERT: &str =
+    "INSERT INTO amc_data (amc_file_id, frame, joint_id, tx, ty, tz, rx, ry, rz, l) \
                       VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10)";
 
 fn rows(n: usize) -> Vec<Value> {

@@ -137,7 +137,7 @@ fn scale(db: &mut SqliteEngine, target: i64) -> i64 {
                FROM motion m WHERE m.source = 'HDM05' AND m.synthesized = 0 AND EXISTS (SELECT 1 FROM amc_file f WHERE f.motion_id = m.id); \
              INSERT INTO motion (id, name, file_type, source, path, synthesized) \
                SELECT map.new, m.name || '#{copy}', m.file_type, m.source, m.path, 1 FROM map JOIN motion m ON m.id = map.old; \
-             INSERT INTO actors_motion (actor_id, motion_id) SELECT am.actor_id, map.new FROM actors_motion am JOIN map ON map.old = am.motion_id; \
+             INSERT INTO actors_motion (actors_id, motion_id) SELECT am.actors_id, map.new FROM actors_motion am JOIN map ON map.old = am.motion_id; \
              INSERT INTO annotations (annotator, timestamp, startframe, endframe, motion_id, keyword_id) \
                SELECT a.annotator, a.timestamp, a.startframe, a.endframe, map.new, a.keyword_id FROM annotations a JOIN map ON map.old = a.motion_id; \
              CREATE TEMP TABLE fmap AS SELECT f.id AS old, (SELECT max(id) FROM amc_file) + row_number() OVER (ORDER BY f.id) AS new, map.new AS motion \
@@ -145,7 +145,7 @@ fn scale(db: &mut SqliteEngine, target: i64) -> i64 {
              INSERT INTO amc_file (id, motion_id, skeleton_id, path, frame_count, frame_rate, sync_frame) \
                SELECT fmap.new, fmap.motion, f.skeleton_id, f.path, f.frame_count, f.frame_rate, f.sync_frame FROM fmap JOIN amc_file f ON f.id = fmap.old; \
              INSERT INTO amc_data SELECT fmap.new, d.frame, d.joint_id, d.tx, d.ty, d.tz, d.rx, d.ry, d.rz, d.l \
-               FROM fmap JOIN amc_data d ON d.file_id = fmap.old ORDER BY fmap.new, d.frame, d.joint_id; \
+               FROM fmap JOIN amc_data d ON d.amc_file_id = fmap.old ORDER BY fmap.new, d.frame, d.joint_id; \
              INSERT INTO frame_blob SELECT b.file_table, fmap.new, b.frame_count, b.channel_count, b.channels, b.data \
                FROM fmap JOIN frame_blob b ON b.file_table = 'amc_file' AND b.file_id = fmap.old; \
              DROP TABLE map; DROP TABLE fmap;"
@@ -167,7 +167,7 @@ fn retrieval(db: &mut SqliteEngine, limit: usize) -> (f64, f64, i64) {
     let rows: i64 = db
         .query(
             &format!(
-                "SELECT count(*) FROM amc_data WHERE file_id IN ({})",
+                "SELECT count(*) FROM amc_data WHERE amc_file_id IN ({})",
                 ids.iter()
                     .map(|i| i.to_string())
                     .collect::<Vec<_>>()

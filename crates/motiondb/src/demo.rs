@@ -338,7 +338,7 @@ fn annotate_clip<E: Engine + ?Sized>(
         }
     };
     e.execute(
-        "INSERT INTO actors_motion (actor_id, motion_id) VALUES (?1, ?2)",
+        "INSERT INTO actors_motion (actors_id, motion_id) VALUES (?1, ?2)",
         &[actor.into(), motion.into()],
     )?;
     let frames = clip.motion.frames();
@@ -418,7 +418,7 @@ fn annotate_clip<E: Engine + ?Sized>(
             rows.extend([Value::Null, Value::Null, Value::Null, Value::Null]);
         }
         e.insert_rows(
-            "INSERT INTO imu_data (file_id, frame, sensor_id, joint_id, acc_x_mps2, acc_y_mps2, acc_z_mps2, \
+            "INSERT INTO imu_data (imu_file_id, frame, sensor_id, joint_id, acc_x_mps2, acc_y_mps2, acc_z_mps2, \
              gyr_x_rads, gyr_y_rads, gyr_z_rads, mag_x_ut, mag_y_ut, mag_z_ut, temperature_c) \
              VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10, ?11, ?12, ?13, ?14)",
             14,

@@ -15,7 +15,7 @@ use crate::value::Value;
 pub struct Frames {
     /// Number of frames.
     pub frame_count: usize,
-    /// Channel names, `<joint or marker>.<column>` (e.g. `lfemur.rx`, `LFHD.x_m`).
+    /// Channel names, `<joint or marker>.<column>` (e.g. `lfemur.rx`, `LFHD.x`).
     pub channels: Vec<String>,
     /// The values; NaN where the row holds NULL.
     pub data: Vec<f32>,
@@ -139,7 +139,7 @@ fn layout(
 ) {
     const JOINT7: &[&str] = &["tx", "ty", "tz", "rx", "ry", "rz", "l"];
     const JOINT6: &[&str] = &["tx", "ty", "tz", "rx", "ry", "rz"];
-    const XYZ: &[&str] = &["x_m", "y_m", "z_m"];
+    const XYZ: &[&str] = &["x", "y", "z"];
     match file_table {
         "amc_file" => ("amc_data", "joint_id", "joints", JOINT7),
         "bvh_file" => ("bvh_data", "joint_id", "joints", JOINT6),
@@ -150,19 +150,19 @@ fn layout(
             "sensor_id",
             "xsens_info",
             &[
-                "ori_w",
-                "ori_x",
-                "ori_y",
-                "ori_z",
-                "acc_x_mps2",
-                "acc_y_mps2",
-                "acc_z_mps2",
-                "gyr_x_rads",
-                "gyr_y_rads",
-                "gyr_z_rads",
-                "mag_x_au",
-                "mag_y_au",
-                "mag_z_au",
+                "sens_ornt_w",
+                "sens_ornt_x",
+                "sens_ornt_y",
+                "sens_ornt_z",
+                "sens_acc_x",
+                "sens_acc_y",
+                "sens_acc_z",
+                "sens_gyr_x",
+                "sens_gyr_y",
+                "sens_gyr_z",
+                "sens_mag_x",
+                "sens_mag_y",
+                "sens_mag_z",
             ],
         ),
         _ => (
@@ -197,14 +197,16 @@ pub fn frames_from_rows<E: Engine + ?Sized>(
 ) -> Result<Frames> {
     check_table(file_table)?;
     let (data_table, entity, names_table, columns) = layout(file_table);
-    let name_col = if names_table == "joints" || names_table == "markers" {
+    let name_col = if names_table == "joints" {
         "n.name"
+    } else if names_table == "markers" {
+        "n.label"
     } else {
         "CAST(n.id AS TEXT)"
     };
     let sql = format!(
         "SELECT d.frame, {name_col}, {cols} FROM {data_table} d JOIN {names_table} n ON n.id = d.{entity} \
-         WHERE d.file_id = ?1 ORDER BY d.frame, d.{entity}",
+         WHERE d.{file_table}_id = ?1 ORDER BY d.frame, d.{entity}",
         cols = columns.iter().map(|c| format!("d.{c}")).collect::<Vec<_>>().join(", ")
     );
     let rows = e.query(&sql, &[file_id.into()])?;

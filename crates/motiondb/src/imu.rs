@@ -86,18 +86,18 @@ pub fn short_path(path: &str) -> String {
 
 const LIST: &str = "SELECT 'xsens_file', f.id, f.motion_id, m.name, m.source, f.path, \
        i.name, i.serial, \
-       (SELECT j.name FROM name_map n JOIN joints j ON j.id = n.joint_id WHERE n.file_id = f.id LIMIT 1), \
+       (SELECT j.name FROM name_map n JOIN joints j ON j.id = n.joint_id WHERE n.xsens_file_id = f.id LIMIT 1), \
        f.frame_count, f.frame_rate, \
-       (SELECT gyr_x_rads IS NOT NULL FROM xsens_data d WHERE d.file_id = f.id LIMIT 1) \
+       (SELECT sens_gyr_x IS NOT NULL FROM xsens_data d WHERE d.xsens_file_id = f.id LIMIT 1) \
      FROM xsens_file f JOIN motion m ON m.id = f.motion_id \
-     LEFT JOIN xsens_info i ON i.id = (SELECT sensor_id FROM xsens_data d WHERE d.file_id = f.id LIMIT 1) \
+     LEFT JOIN xsens_info i ON i.id = (SELECT sensor_id FROM xsens_data d WHERE d.xsens_file_id = f.id LIMIT 1) \
    UNION ALL \
    SELECT 'imu_file', f.id, f.motion_id, m.name, m.source, f.path, s.device, s.serial, \
-       (SELECT j.name FROM imu_data d JOIN joints j ON j.id = d.joint_id WHERE d.file_id = f.id LIMIT 1), \
+       (SELECT j.name FROM imu_data d JOIN joints j ON j.id = d.joint_id WHERE d.imu_file_id = f.id LIMIT 1), \
        f.frame_count, f.frame_rate, \
-       (SELECT gyr_x_rads IS NOT NULL FROM imu_data d WHERE d.file_id = f.id LIMIT 1) \
+       (SELECT gyr_x_rads IS NOT NULL FROM imu_data d WHERE d.imu_file_id = f.id LIMIT 1) \
      FROM imu_file f JOIN motion m ON m.id = f.motion_id \
-     LEFT JOIN imu_sensor s ON s.id = (SELECT sensor_id FROM imu_data d WHERE d.file_id = f.id LIMIT 1) \
+     LEFT JOIN imu_sensor s ON s.id = (SELECT sensor_id FROM imu_data d WHERE d.imu_file_id = f.id LIMIT 1) \
    ORDER BY 3 DESC, 6, 1";
 
 /// Every IMU file of the database, newest motion first, then by path.
@@ -147,7 +147,7 @@ type MotionActors = HashMap<i64, (Vec<String>, Option<ActorInfo>)>;
 fn actors_by_motion<E: Engine + ?Sized>(e: &mut E) -> Result<MotionActors> {
     let rows = e.query(
         "SELECT am.motion_id, a.id, a.name, a.gender, a.height_cm, a.age_years \
-         FROM actors_motion am JOIN actors a ON a.id = am.actor_id ORDER BY a.id",
+         FROM actors_motion am JOIN actors a ON a.id = am.actors_id ORDER BY a.id",
         &[],
     )?;
     let mut out: MotionActors = HashMap::new();
@@ -196,27 +196,24 @@ pub fn stored_imu<E: Engine + ?Sized>(e: &mut E, table: &str, id: i64) -> Result
     }
     let (frame_count, rate_hz, path): (i64, f64, String) =
         (info.get(0, 0)?, info.get(0, 1)?, info.get(0, 2)?);
-    let quat = if table == "xsens_file" {
-        ", ori_w, ori_x, ori_y, ori_z"
+    // The Xsens table keeps the dissertation's names (Table 2.3), the other IMUs the
+    // project's (units in the names).
+    let columns = if table == "xsens_file" {
+        "sens_acc_x, sens_acc_y, sens_acc_z, sens_gyr_x, sens_gyr_y, sens_gyr_z, \
+         sens_mag_x, sens_mag_y, sens_mag_z, sens_ornt_w, sens_ornt_x, sens_ornt_y, sens_ornt_z"
     } else {
-        ""
+        "acc_x_mps2, acc_y_mps2, acc_z_mps2, gyr_x_rads, gyr_y_rads, gyr_z_rads, \
+         mag_x_ut, mag_y_ut, mag_z_ut"
     };
-    let mag = if table == "xsens_file" {
-        "mag_x_au, mag_y_au, mag_z_au"
-    } else {
-        "mag_x_ut, mag_y_ut, mag_z_ut"
-    };
+    let quat = table == "xsens_file";
     let rows = e.query(
-        &format!(
-            "SELECT frame, acc_x_mps2, acc_y_mps2, acc_z_mps2, gyr_x_rads, gyr_y_rads, \
-             gyr_z_rads, {mag}{quat} FROM {data} WHERE file_id = ?1 ORDER BY frame"
-        ),
+        &format!("SELECT frame, {columns} FROM {data} WHERE {table}_id = ?1 ORDER BY frame"),
         &[id.into()],
     )?;
-    let orientation = if quat.is_empty() && has_table(e, "imu_orientation")? {
+    let orientation = if !quat && has_table(e, "imu_orientation")? {
         Some(e.query(
             "SELECT frame, quat_w, quat_x, quat_y, quat_z FROM imu_orientation \
-             WHERE file_id = ?1 ORDER BY frame",
+             WHERE imu_file_id = ?1 ORDER BY frame",
             &[id.into()],
         )?)
     } else {

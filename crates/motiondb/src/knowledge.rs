@@ -478,7 +478,7 @@ pub fn skeletal_takes_of_query<E: Engine + ?Sized>(e: &mut E, sql: &str) -> Resu
         let rows = e.query(
             &format!(
                 "SELECT m.id, m.name, COALESCE(\
-                 (SELECT a.name FROM actors_motion am JOIN actors a ON a.id = am.actor_id \
+                 (SELECT a.name FROM actors_motion am JOIN actors a ON a.id = am.actors_id \
                   WHERE am.motion_id = m.id ORDER BY a.id LIMIT 1), \
                  (SELECT an.name FROM animal_motion x JOIN animal an ON an.id = x.animal_id \
                   WHERE x.motion_id = m.id ORDER BY an.id LIMIT 1)) \

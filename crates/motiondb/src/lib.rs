@@ -42,6 +42,7 @@ mod imu;
 mod keywords;
 mod knowledge;
 mod library;
+pub mod migrate;
 mod models;
 #[cfg(feature = "postgres")]
 pub mod partition;
@@ -85,8 +86,8 @@ pub use playback::{skeletal_take, StoredTake, SKELETAL_TABLES};
 #[cfg(feature = "postgres")]
 pub use postgres::PgEngine;
 pub use queries::{
-    bind_named, bind_values, parse_saved_query, run_saved, saved_queries, saved_query, Param,
-    ParamType, SavedQuery, QUERY_FILES,
+    bind_named, bind_values, dissertation_queries, parse_saved_query, run_saved, saved_queries,
+    saved_query, DissertationQuery, Param, ParamType, SavedQuery, QUERY_FILES,
 };
 pub use recording::{
     append_recording, keywords_of, recording_meta, start_recording, AppendExtras, Appended, Batch,

@@ -158,7 +158,7 @@ const SEARCH: &str = "WITH RECURSIVE below(id) AS (
         UNION SELECT k.id FROM keywords k JOIN below b ON k.parent_id = b.id)
      SELECT m.id, m.name, m.source, m.file_type, m.synthesized,
        (SELECT group_concat(name, ', ') FROM (
-          SELECT a.name FROM actors_motion am JOIN actors a ON a.id = am.actor_id WHERE am.motion_id = m.id
+          SELECT a.name FROM actors_motion am JOIN actors a ON a.id = am.actors_id WHERE am.motion_id = m.id
           UNION SELECT an.name FROM animal_motion x JOIN animal an ON an.id = x.animal_id WHERE x.motion_id = m.id)),
        (SELECT group_concat(keyword, ', ') FROM (
           SELECT DISTINCT k.keyword FROM annotations n JOIN keywords k ON k.id = n.keyword_id WHERE n.motion_id = m.id)),
@@ -172,7 +172,7 @@ const SEARCH: &str = "WITH RECURSIVE below(id) AS (
                 (SELECT frame_count || ' @ ' || frame_rate FROM trc_file WHERE motion_id = m.id LIMIT 1))
      FROM motion m
      WHERE (?1 IS NULL
-            OR EXISTS (SELECT 1 FROM actors_motion am JOIN actors a ON a.id = am.actor_id WHERE am.motion_id = m.id AND a.name = ?1)
+            OR EXISTS (SELECT 1 FROM actors_motion am JOIN actors a ON a.id = am.actors_id WHERE am.motion_id = m.id AND a.name = ?1)
             OR EXISTS (SELECT 1 FROM animal_motion x JOIN animal an ON an.id = x.animal_id WHERE x.motion_id = m.id AND an.name = ?1))
        AND (?2 IS NULL OR EXISTS (SELECT 1 FROM annotations n WHERE n.motion_id = m.id AND n.keyword_id IN (SELECT id FROM below)))
        AND (?3 IS NULL OR m.source = ?3)
@@ -250,7 +250,8 @@ pub struct TakeInfo {
     pub file_id: i64,
     /// Frame rate, Hz.
     pub rate_hz: f64,
-    /// The frame that aligns it with the motion's other takes (0 when not set).
+    /// The frame that aligns it with the motion's other takes: the `sync_frame` column
+    /// (seconds, as the dissertation defines it) × the frame rate, rounded (0 when not set).
     pub sync_frame: i64,
     /// The source path recorded at import.
     pub path: String,
@@ -320,6 +321,12 @@ pub struct MotionDetail {
     pub annotations: Vec<AnnotationSpan>,
 }
 
+/// The frame number of a `sync_frame` (seconds, as the dissertation defines it, so the
+/// frame is `sync_frame × frame_rate`); 0 when it is not set.
+pub(crate) fn sync_frame_number(sync_s: Option<f64>, rate_hz: f64) -> i64 {
+    sync_s.map_or(0, |s| (s * rate_hz).round() as i64)
+}
+
 fn first_take<E: Engine + ?Sized>(
     e: &mut E,
     motion_id: i64,
@@ -337,7 +344,7 @@ fn first_take<E: Engine + ?Sized>(
                 table: (*table).to_owned(),
                 file_id: rows.get(0, 0)?,
                 rate_hz: rows.get(0, 1)?,
-                sync_frame: rows.get::<Option<i64>>(0, 2)?.unwrap_or(0),
+                sync_frame: sync_frame_number(rows.get(0, 2)?, rows.get(0, 1)?),
                 path: rows.get(0, 3)?,
             }));
         }
@@ -365,7 +372,7 @@ pub fn motion_detail<E: Engine + ?Sized>(e: &mut E, id: i64) -> Result<MotionDet
     }
     let actors = e
         .query(
-            "SELECT a.name FROM actors_motion am JOIN actors a ON a.id = am.actor_id WHERE am.motion_id = ?1 \
+            "SELECT a.name FROM actors_motion am JOIN actors a ON a.id = am.actors_id WHERE am.motion_id = ?1 \
              UNION SELECT an.name FROM animal_motion x JOIN animal an ON an.id = x.animal_id WHERE x.motion_id = ?1",
             &[id.into()],
         )?
@@ -392,7 +399,7 @@ pub fn motion_detail<E: Engine + ?Sized>(e: &mut E, id: i64) -> Result<MotionDet
 
 fn events_of<E: Engine + ?Sized>(e: &mut E, file_id: i64) -> Result<Vec<TakeEvent>> {
     let rows = e.query(
-        "SELECT label, context, time_s, frame FROM c3d_event WHERE file_id = ?1 ORDER BY time_s",
+        "SELECT label, context, time_s, frame FROM c3d_event WHERE c3d_file_id = ?1 ORDER BY time_s",
         &[file_id.into()],
     )?;
     (0..rows.len())
@@ -410,9 +417,9 @@ fn events_of<E: Engine + ?Sized>(e: &mut E, file_id: i64) -> Result<Vec<TakeEven
 fn placements<E: Engine + ?Sized>(e: &mut E, id: i64) -> Result<Vec<ImuPlacement>> {
     let rows = e.query(
         "SELECT DISTINCT j.name, COALESCE(s.description, s.device || ' ' || COALESCE(s.serial, s.id)) \
-           FROM imu_file f JOIN imu_data d ON d.file_id = f.id AND d.frame = 0 \
+           FROM imu_file f JOIN imu_data d ON d.imu_file_id = f.id AND d.frame = 0 \
            JOIN joints j ON j.id = d.joint_id JOIN imu_sensor s ON s.id = d.sensor_id WHERE f.motion_id = ?1 \
-         UNION SELECT j.name, COALESCE(i.name, 'Xsens ' || i.id) FROM xsens_file f JOIN name_map n ON n.file_id = f.id \
+         UNION SELECT j.name, COALESCE(i.name, 'Xsens ' || i.id) FROM xsens_file f JOIN name_map n ON n.xsens_file_id = f.id \
            JOIN joints j ON j.id = n.joint_id JOIN xsens_info i ON i.id = n.sensor_id WHERE f.motion_id = ?1",
         &[id.into()],
     )?;

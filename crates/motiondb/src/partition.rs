@@ -3,15 +3,15 @@
 //! through PostgreSQL's own `postgres_fdw` (foreign partitions).
 //!
 //! - [`partition_by_file`] turns the data tables of a fresh schema ([`PARTITIONED`]: one
-//!   row per frame × channel, keyed `(file_id, frame, …)`) into tables `PARTITION BY HASH
-//!   (file_id)` with `n` partitions `<table>_p<r>`, keeping their key, foreign keys,
+//!   row per frame × channel, keyed `(<format>_file_id, frame, …)`) into tables `PARTITION BY HASH
+//!   (<format>_file_id)` with `n` partitions `<table>_p<r>`, keeping their key, foreign keys,
 //!   checks and indexes. A file's rows stay together in one partition; the queries and the
 //!   importer do not change.
 //! - [`attach_remote_partitions`] moves the partitions of some remainders to another
 //!   server: there a plain table with the same columns and key, here a foreign table that
 //!   is the partition. PostgreSQL 15 allows no unique index and no foreign key on a
 //!   partitioned table with a foreign partition, so the parent's key and foreign keys are
-//!   dropped: each partition's own key keeps `(file_id, frame, …)` unique (the partition
+//!   dropped: each partition's own key keeps `(<format>_file_id, frame, …)` unique (the partition
 //!   key is part of it), and the importer writes only rows of files it just inserted.
 //!
 //! Both need empty tables (set them up before importing) and run in the current schema.
@@ -21,7 +21,7 @@ use postgres::Client;
 use crate::error::{Error, Result};
 use crate::postgres::PgEngine;
 
-/// The tables partitioned by `file_id`: the per-frame data of each sensor family.
+/// The tables partitioned by their file key (`amc_file_id`, …): the per-frame data of each sensor family.
 pub const PARTITIONED: &[&str] = &["amc_data", "bvh_data", "c3d_data", "xsens_data", "imu_data"];
 
 fn batch(c: &mut Client, sql: &str) -> Result<()> {
@@ -66,7 +66,7 @@ pub fn is_partitioned(e: &mut PgEngine, table: &str) -> Result<bool> {
 }
 
 /// Partitions each empty table of [`PARTITIONED`] into `partitions` hash partitions on
-/// `file_id` (`<table>_p0` …), with the key, foreign keys, checks, defaults and indexes it
+/// their file key (`<table>_p0` …), with the key, foreign keys, checks, defaults and indexes it
 /// had. A table already partitioned is left alone.
 pub fn partition_by_file(e: &mut PgEngine, partitions: u32) -> Result<()> {
     if !(1..=256).contains(&partitions) {
@@ -97,7 +97,8 @@ pub fn partition_by_file(e: &mut PgEngine, partitions: u32) -> Result<()> {
         )?;
         let mut sql = format!(
             "ALTER TABLE {t} RENAME TO {t}_unpartitioned;\n\
-             CREATE TABLE {t} (LIKE {t}_unpartitioned INCLUDING DEFAULTS INCLUDING CONSTRAINTS) PARTITION BY HASH (file_id);\n"
+             CREATE TABLE {t} (LIKE {t}_unpartitioned INCLUDING DEFAULTS INCLUDING CONSTRAINTS) PARTITION BY HASH ({key});\n",
+            key = t.replace("_data", "_file_id")
         );
         for k in &keys {
             sql.push_str(&format!("ALTER TABLE {t} ADD {k};\n"));

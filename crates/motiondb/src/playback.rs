@@ -33,7 +33,8 @@ pub struct StoredTake {
     pub motion_id: i64,
     /// The source path recorded at import.
     pub path: String,
-    /// The take's frame that aligns with the motion's other takes (0 when not set).
+    /// The take's frame that aligns with the motion's other takes: the `sync_frame` column
+    /// (seconds) × the frame rate, rounded (0 when not set).
     pub sync_frame: i64,
     /// Local transforms per frame, metres and unit quaternions.
     pub motion: Motion,
@@ -74,7 +75,7 @@ pub fn skeletal_take<E: Engine + ?Sized>(
     let path: String = rows.get(0, 2)?;
     let frame_count: i64 = rows.get(0, 3)?;
     let rate_hz: f64 = rows.get(0, 4)?;
-    let sync_frame: Option<i64> = rows.get(0, 5)?;
+    let sync_s: Option<f64> = rows.get(0, 5)?;
     let unit = rows.rows[0][6].clone();
     let skeleton_id = skeleton_id.ok_or_else(|| take_err(table, file_id, "has no skeleton_id"))?;
     let bones = skeleton_rows(e, skeleton_id)?;
@@ -106,7 +107,7 @@ pub fn skeletal_take<E: Engine + ?Sized>(
         file_id,
         motion_id,
         path,
-        sync_frame: sync_frame.unwrap_or(0),
+        sync_frame: crate::library::sync_frame_number(sync_s, rate_hz),
         motion,
     })
 }

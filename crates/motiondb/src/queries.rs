@@ -375,3 +375,41 @@ mod tests {
         assert!(ParamType::Integer.parse("n", "1x").is_err());
     }
 }
+
+/// One of the dissertation's example queries (`schema/dissertation/queries.sql`), as a
+/// reader of §2.1.4.2 / §2.2.3.2 types it: literal values, the dissertation's attribute
+/// names.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct DissertationQuery {
+    /// `human-1` … `human-6`, `quadruped-1` … `quadruped-5`, `extra-<n>` for the ones
+    /// this project adds.
+    pub id: &'static str,
+    /// What it asks.
+    pub title: &'static str,
+    /// The statement, ending in `;`.
+    pub sql: &'static str,
+}
+
+const DISSERTATION_QUERIES: &str = include_str!("../../../schema/dissertation/queries.sql");
+
+/// The dissertation's example queries, in the file's order.
+pub fn dissertation_queries() -> Vec<DissertationQuery> {
+    let mut out = Vec::new();
+    let mut rest = DISSERTATION_QUERIES;
+    while let Some(at) = rest.find("-- query: ") {
+        let after = &rest[at + "-- query: ".len()..];
+        let line_end = after.find('\n').unwrap_or(after.len());
+        let (id, title) = after[..line_end]
+            .split_once(' ')
+            .unwrap_or((&after[..line_end], ""));
+        let body = &after[line_end..];
+        let end = body.find(';').map_or(body.len(), |i| i + 1);
+        out.push(DissertationQuery {
+            id,
+            title,
+            sql: body[..end].trim(),
+        });
+        rest = &body[end..];
+    }
+    out
+}

@@ -351,7 +351,7 @@ fn sensor_file<E: Engine + ?Sized>(
     let before = text(&known, "site").and_then(Site::from_key);
     if max >= 0 && before != site {
         e.execute(
-            "UPDATE imu_data SET joint_id = ?1 WHERE file_id = ?2",
+            "UPDATE imu_data SET joint_id = ?1 WHERE imu_file_id = ?2",
             &[Value::from(joint_id), file_id.into()],
         )?;
     }
@@ -416,7 +416,7 @@ fn joint_row<E: Engine + ?Sized>(e: &mut E, name: &str) -> Result<i64> {
 
 fn max_frame<E: Engine + ?Sized>(e: &mut E, file_id: i64) -> Result<i64> {
     let rows = e.query(
-        "SELECT max(frame) FROM imu_data WHERE file_id = ?1",
+        "SELECT max(frame) FROM imu_data WHERE imu_file_id = ?1",
         &[file_id.into()],
     )?;
     Ok(rows.get::<Option<i64>>(0, 0)?.unwrap_or(-1))
@@ -474,7 +474,7 @@ fn insert_samples<E: Engine + ?Sized>(
         f.max_frame = frame;
     }
     e.insert_rows(
-        "INSERT INTO imu_data (file_id, frame, sensor_id, joint_id, acc_x_mps2, acc_y_mps2, \
+        "INSERT INTO imu_data (imu_file_id, frame, sensor_id, joint_id, acc_x_mps2, acc_y_mps2, \
          acc_z_mps2, gyr_x_rads, gyr_y_rads, gyr_z_rads, mag_x_ut, mag_y_ut, mag_z_ut) \
          VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10, ?11, ?12, ?13)",
         13,
@@ -482,7 +482,7 @@ fn insert_samples<E: Engine + ?Sized>(
     )?;
     if !quats.is_empty() {
         e.insert_rows(
-            "INSERT INTO imu_orientation (file_id, frame, sensor_id, quat_w, quat_x, quat_y, \
+            "INSERT INTO imu_orientation (imu_file_id, frame, sensor_id, quat_w, quat_x, quat_y, \
              quat_z) VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7)",
             7,
             &quats,

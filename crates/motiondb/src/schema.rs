@@ -3,6 +3,7 @@
 use crate::dialect::{to_dialect, Dialect};
 use crate::engine::{transaction, Engine};
 use crate::error::Result;
+use crate::migrate::{migrate, Migration};
 
 /// What a schema file does.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
@@ -92,15 +93,18 @@ pub fn schema_sql(dialect: Dialect, indexes: Indexes) -> Result<String> {
 }
 
 /// Creates the schema in `engine` (in its dialect), in one transaction (so call it
-/// outside one). Idempotent: applying it to a database that has it changes nothing.
-pub fn apply_schema<E: Engine + ?Sized>(engine: &mut E, indexes: Indexes) -> Result<()> {
+/// outside one), after migrating an image of an older schema ([`migrate`], whose
+/// report it returns). Idempotent: applying it to a database that has it changes nothing.
+pub fn apply_schema<E: Engine + ?Sized>(engine: &mut E, indexes: Indexes) -> Result<Migration> {
+    let migration = migrate(engine)?;
     let dialect = engine.dialect();
     let texts = selected(indexes)
         .map(|f| to_dialect(f.sql, dialect, f.name))
         .collect::<Result<Vec<_>>>()?;
     transaction(engine, |e| {
         texts.iter().try_for_each(|sql| e.execute_batch(sql))
-    })
+    })?;
+    Ok(migration)
 }
 
 /// Creates the indexes of the `*_indexes.sql` files (after a bulk load into a database

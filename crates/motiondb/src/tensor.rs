@@ -41,7 +41,7 @@ const TAKES: &str = "WITH RECURSIVE under (id, depth) AS ( \
     UNION ALL SELECT k.id, u.depth + 1 FROM keywords k JOIN under u ON k.parent_id = u.id WHERE u.depth < 64) \
     SELECT DISTINCT f.id, m.id FROM motion m \
     JOIN annotations an ON an.motion_id = m.id JOIN under u ON u.id = an.keyword_id \
-    JOIN actors_motion am ON am.motion_id = m.id JOIN actors a ON a.id = am.actor_id \
+    JOIN actors_motion am ON am.motion_id = m.id JOIN actors a ON a.id = am.actors_id \
     JOIN amc_file f ON f.motion_id = m.id \
     WHERE a.name = ?2 AND (?3 IS NULL OR m.source = ?3) ORDER BY m.id, f.id LIMIT ?4";
 

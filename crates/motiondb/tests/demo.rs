@@ -63,11 +63,11 @@ fn demo_database_holds_the_generated_clips() {
             assert_eq!(got, runs, "{} {kw}", c.name);
         }
         // Three virtual IMUs per frame, the trunk's specific force about g on average.
-        let imu: i64 = db.query("SELECT count(*) FROM imu_data d JOIN imu_file f ON f.id = d.file_id WHERE f.motion_id = ?1", &[m.into()]).unwrap().get(0, 0).unwrap();
+        let imu: i64 = db.query("SELECT count(*) FROM imu_data d JOIN imu_file f ON f.id = d.imu_file_id WHERE f.motion_id = ?1", &[m.into()]).unwrap().get(0, 0).unwrap();
         assert_eq!(imu, 3 * frames);
         // One file per sensor, each holding one sensor at one joint, as a device records.
         let per_file = db
-            .query("SELECT f.path, count(DISTINCT d.sensor_id), count(DISTINCT d.joint_id), count(*), min(s.serial) FROM imu_file f JOIN imu_data d ON d.file_id = f.id JOIN imu_sensor s ON s.id = d.sensor_id WHERE f.motion_id = ?1 GROUP BY f.id ORDER BY f.path", &[m.into()])
+            .query("SELECT f.path, count(DISTINCT d.sensor_id), count(DISTINCT d.joint_id), count(*), min(s.serial) FROM imu_file f JOIN imu_data d ON d.imu_file_id = f.id JOIN imu_sensor s ON s.id = d.sensor_id WHERE f.motion_id = ?1 GROUP BY f.id ORDER BY f.path", &[m.into()])
             .unwrap();
         assert_eq!(per_file.len(), 3, "{}: one imu_file per sensor", c.name);
         let mut serials = Vec::new();
@@ -94,7 +94,7 @@ fn demo_database_holds_the_generated_clips() {
             ["virtual-lowerback", "virtual-lwrist", "virtual-rwrist"]
         );
         let g: f64 = db
-            .query("SELECT avg(acc_x_mps2*acc_x_mps2 + acc_y_mps2*acc_y_mps2 + acc_z_mps2*acc_z_mps2) FROM imu_data d JOIN imu_file f ON f.id = d.file_id JOIN joints j ON j.id = d.joint_id WHERE f.motion_id = ?1 AND j.name = 'lowerback'", &[m.into()])
+            .query("SELECT avg(acc_x_mps2*acc_x_mps2 + acc_y_mps2*acc_y_mps2 + acc_z_mps2*acc_z_mps2) FROM imu_data d JOIN imu_file f ON f.id = d.imu_file_id JOIN joints j ON j.id = d.joint_id WHERE f.motion_id = ?1 AND j.name = 'lowerback'", &[m.into()])
             .unwrap()
             .get(0, 0)
             .unwrap();
@@ -115,7 +115,7 @@ fn demo_database_holds_the_generated_clips() {
         if c.class == "walk" || c.class == "walkLeftCircle" {
             *slots_by_actor.entry(c.actor.clone()).or_insert(0) += frames * slots;
         }
-        let actor = db.query("SELECT a.name, a.gender, a.height_cm, a.age_years FROM actors a JOIN actors_motion am ON am.actor_id = a.id WHERE am.motion_id = ?1", &[m.into()]).unwrap();
+        let actor = db.query("SELECT a.name, a.gender, a.height_cm, a.age_years FROM actors a JOIN actors_motion am ON am.actors_id = a.id WHERE am.motion_id = ?1", &[m.into()]).unwrap();
         assert_eq!(actor.get::<String>(0, 0).unwrap(), c.actor);
         let subject = demo_subjects()
             .into_iter()

@@ -246,7 +246,7 @@ fn human_data_imports_with_independent_counts() {
         assert_eq!(data.len() as i64 % (4 * frames), 0);
     }
     let dofs: i64 = db
-        .query("SELECT count(tx) + count(ty) + count(tz) + count(rx) + count(ry) + count(rz) + count(l) FROM amc_data d JOIN amc_file f ON f.id = d.file_id WHERE f.path LIKE '%HDM_bd_throw%'", &[])
+        .query("SELECT count(tx) + count(ty) + count(tz) + count(rx) + count(ry) + count(rz) + count(l) FROM amc_data d JOIN amc_file f ON f.id = d.amc_file_id WHERE f.path LIKE '%HDM_bd_throw%'", &[])
         .unwrap()
         .get(0, 0)
         .unwrap();
@@ -487,7 +487,7 @@ fn quadruped_data_and_queries() {
             .lines()
             .filter(|l| l.trim_start().starts_with("CHANNELS"))
             .count();
-        let rows = count(&mut db, &format!("SELECT count(*) FROM bvh_data d JOIN bvh_file f ON f.id = d.file_id WHERE f.path = '{}'", f.path));
+        let rows = count(&mut db, &format!("SELECT count(*) FROM bvh_data d JOIN bvh_file f ON f.id = d.bvh_file_id WHERE f.path = '{}'", f.path));
         assert_eq!(rows as usize, frames * joints, "{}", f.path);
     }
 }
@@ -640,6 +640,14 @@ fn postgres_import_matches_sqlite() {
             let l = run_saved(&mut lite, q.name, &[]).unwrap();
             assert_eq!(p.len(), l.len(), "{}", q.name);
         }
+        // The dissertation's queries as printed (literal values, comma joins) run on both.
+        for q in fewimu_motiondb::dissertation_queries() {
+            let p = pg
+                .query(q.sql, &[])
+                .unwrap_or_else(|e| panic!("{} on PG: {e}", q.id));
+            let l = lite.query(q.sql, &[]).unwrap();
+            assert_eq!((p.len(), p.columns), (l.len(), l.columns), "{}", q.id);
+        }
         let again = import_files(&mut pg, &human, &options, &mut |_, _, _| true);
         assert_eq!(again.imported(), 0);
         assert_eq!(again.total_rows(), 0);
@@ -710,6 +718,27 @@ fn quadruped_trc_query_on_markers_from_a_dog_take() {
     )
     .unwrap();
     assert_eq!(rows.len(), frames);
+    // The dissertation's query 5 (§2.2.3.2) as printed, on this take's names: the same rows.
+    let printed = fewimu_motiondb::dissertation_queries()
+        .into_iter()
+        .find(|q| q.id == "quadruped-5")
+        .unwrap()
+        .sql
+        .replace("'trot'", "'walk'")
+        .replace("'Gaia'", "'D1'")
+        .replace("'ShoulderR'", &format!("'{marker}'"));
+    let td = db.query(&printed, &[]).unwrap();
+    assert_eq!(td.len(), frames);
+    assert!(
+        td.columns.starts_with(&[
+            "trc_file_id".into(),
+            "frame".into(),
+            "marker_id".into(),
+            "x".into()
+        ]),
+        "{:?}",
+        td.columns
+    );
     let n = labels.len();
     for f in [0, frames / 2, frames - 1] {
         let x: f64 = rows.get(f, 2).unwrap();
@@ -829,7 +858,7 @@ fn sisfall_imports_with_activities_as_keywords_and_demographics_as_actors() {
         let rows = db
             .query(
                 "SELECT m.source, a.name, a.gender, a.height_cm, a.age_years, f.frame_rate, f.frame_count \
-                 FROM motion m JOIN actors_motion am ON am.motion_id = m.id JOIN actors a ON a.id = am.actor_id \
+                 FROM motion m JOIN actors_motion am ON am.motion_id = m.id JOIN actors a ON a.id = am.actors_id \
                  JOIN imu_file f ON f.motion_id = m.id WHERE m.name = ?1",
                 &[stem.into()],
             )
@@ -863,7 +892,7 @@ fn sisfall_imports_with_activities_as_keywords_and_demographics_as_actors() {
             ),
             "{rel}"
         );
-        assert_eq!(count(&mut db, &format!("SELECT count(*) FROM imu_data d JOIN imu_file f ON f.id = d.file_id JOIN motion m ON m.id = f.motion_id WHERE m.name = '{stem}'")), lines as i64);
+        assert_eq!(count(&mut db, &format!("SELECT count(*) FROM imu_data d JOIN imu_file f ON f.id = d.imu_file_id JOIN motion m ON m.id = f.motion_id WHERE m.name = '{stem}'")), lines as i64);
     }
     let mut chain = |motion: &str| -> String {
         let rows = db
@@ -1068,7 +1097,7 @@ fn partitioned_and_sharded_postgres_answer_as_sqlite() {
             // The same numbers, not only counts.
             for sql in [
                 "SELECT sum(rx), sum(tz) FROM amc_data",
-                "SELECT sum(acc_x_mps2) FROM xsens_data",
+                "SELECT sum(sens_acc_x) FROM xsens_data",
                 "SELECT sum(acc_z_mps2) FROM imu_data",
             ] {
                 let p: f64 = one.query(sql, &[]).unwrap().get(0, 0).unwrap();
@@ -1083,7 +1112,8 @@ fn partitioned_and_sharded_postgres_answer_as_sqlite() {
             for t in PARTITIONED {
                 let parts: i64 = one.query(&format!("SELECT count(*) FROM pg_inherits WHERE inhparent = CAST('{t}' AS regclass)"), &[]).unwrap().get(0, 0).unwrap();
                 assert_eq!(parts, 4, "{schema}: {t}");
-                let split: i64 = one.query(&format!("SELECT count(*) FROM (SELECT file_id FROM {t} GROUP BY file_id HAVING count(DISTINCT tableoid) > 1) x"), &[]).unwrap().get(0, 0).unwrap();
+                let key = t.replace("_data", "_file_id");
+                let split: i64 = one.query(&format!("SELECT count(*) FROM (SELECT {key} FROM {t} GROUP BY {key} HAVING count(DISTINCT tableoid) > 1) x"), &[]).unwrap().get(0, 0).unwrap();
                 assert_eq!(split, 0, "{schema}: {t}: a file split over partitions");
             }
             if shard {

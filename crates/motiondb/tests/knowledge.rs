@@ -464,9 +464,9 @@ fn skeletal_takes_of_queries_on_hdm05() {
     // bd's motions, many rows each, newest take first: exactly bd's AMC takes, in the
     // order the query first gives each motion.
     let q = "SELECT f.motion_id, d.frame, d.joint_id FROM amc_file f \
-             JOIN amc_data d ON d.file_id = f.id \
+             JOIN amc_data d ON d.amc_file_id = f.id \
              JOIN actors_motion am ON am.motion_id = f.motion_id \
-             JOIN actors a ON a.id = am.actor_id \
+             JOIN actors a ON a.id = am.actors_id \
              WHERE a.name = 'bd' AND d.frame < 3 ORDER BY f.id DESC, d.frame;";
     let got = skeletal_takes_of_query(db, q).expect("bd");
     assert!(got.skipped_motion_ids.is_empty());

@@ -76,7 +76,7 @@ fn searches_agree_with_plain_sql(db: &mut SqliteEngine) {
     let want = ids(
         db,
         "SELECT m.id FROM motion m JOIN actors_motion am ON am.motion_id = m.id \
-         JOIN actors a ON a.id = am.actor_id WHERE a.name = 'demo-174cm' ORDER BY m.name, m.id",
+         JOIN actors a ON a.id = am.actors_id WHERE a.name = 'demo-174cm' ORDER BY m.name, m.id",
     );
     assert_eq!(
         by_actor.motions.iter().map(|m| m.id).collect::<Vec<_>>(),

@@ -213,7 +213,7 @@ fn bad_stored_takes_get_errors_naming_the_take() {
 
     // A value lost from the rows: the error names the frame and the channel.
     db.execute(
-        "UPDATE amc_data SET rx = NULL WHERE file_id = ?1 AND frame = 7 AND joint_id = \
+        "UPDATE amc_data SET rx = NULL WHERE amc_file_id = ?1 AND frame = 7 AND joint_id = \
          (SELECT id FROM joints WHERE name = 'lfemur')",
         &[id.into()],
     )
@@ -228,7 +228,7 @@ fn bad_stored_takes_get_errors_naming_the_take() {
 
     // A skeleton row with a dof the ASF does not know.
     db.execute(
-        "UPDATE amc_data SET rx = 0 WHERE file_id = ?1 AND rx IS NULL",
+        "UPDATE amc_data SET rx = 0 WHERE amc_file_id = ?1 AND rx IS NULL",
         &[id.into()],
     )
     .expect("restore");

@@ -110,7 +110,7 @@ fn without_rowid_is_dropped() {
     let n = count_words(&lite, &["WITHOUT", "ROWID"]);
     assert!(n >= 9, "{n}");
     assert_eq!(count_words(&post, &["WITHOUT", "ROWID"]), 0);
-    assert!(post.contains("    PRIMARY KEY (file_id, frame, joint_id)\n);"));
+    assert!(post.contains("    PRIMARY KEY (amc_file_id, frame, joint_id)\n);"));
 }
 
 #[test]
@@ -352,6 +352,59 @@ mod engine {
             )
             .expect("indexes");
         sorted(rows.column::<String>(0).expect("names"))
+    }
+
+    /// A version-1 layout on PostgreSQL (today's schema with every renamed column named
+    /// back) is migrated as on SQLite: the columns renamed, sync frames in seconds.
+    #[test]
+    fn a_version_1_layout_is_migrated() {
+        use fewimu_motiondb::migrate::{migrate, RENAMED_COLUMNS};
+        let Some(mut db) = db("a_version_1_layout_is_migrated") else {
+            return;
+        };
+        apply_schema(&mut *db, Indexes::With).unwrap();
+        let columns = |db: &mut Db| {
+            let rows = db
+                .query(
+                    "SELECT table_name || '.' || column_name FROM information_schema.columns \
+                     WHERE table_schema = current_schema() ORDER BY 1",
+                    &[],
+                )
+                .unwrap();
+            rows.column::<String>(0).unwrap()
+        };
+        let now = columns(&mut db);
+        for (table, old, new) in RENAMED_COLUMNS {
+            db.execute_batch(&format!("ALTER TABLE {table} RENAME COLUMN {new} TO {old}"))
+                .unwrap();
+        }
+        db.execute_batch("ALTER TABLE c3d_file ALTER COLUMN sync_frame TYPE INTEGER")
+            .unwrap();
+        db.execute_batch(
+            "INSERT INTO motion (id, name, file_type) VALUES (1, 't', 'c3d');
+             INSERT INTO c3d_file (id, motion_id, path, frame_count, frame_rate, sync_frame)
+               VALUES (1, 1, 't.c3d', 10, 100, 5);
+             INSERT INTO markers (id, name) VALUES (1, 'LFHD');
+             INSERT INTO c3d_data (file_id, frame, marker_id, x_m) VALUES (1, 0, 1, 0.25);",
+        )
+        .unwrap();
+        let done = migrate(&mut *db).unwrap();
+        assert_eq!(done.renamed.len(), RENAMED_COLUMNS.len());
+        assert_eq!(columns(&mut db), now);
+        assert_eq!(
+            count(
+                &mut *db,
+                "SELECT count(*) FROM c3d_data WHERE c3d_file_id = 1 AND x = 0.25"
+            ),
+            1
+        );
+        let sync: f64 = db
+            .query("SELECT sync_frame FROM c3d_file", &[])
+            .unwrap()
+            .get(0, 0)
+            .unwrap();
+        assert!((sync - 0.05).abs() < 1e-12, "{sync}");
+        assert!(migrate(&mut *db).unwrap().is_empty());
     }
 
     #[test]

@@ -336,11 +336,11 @@ fn imported_files_list_their_site_from_the_path_and_their_one_actor() {
     db.execute_batch(
         "INSERT INTO motion (id, name, file_type) VALUES (1, 'walk 1', 'imu'), (2, 'walk 2', 'imu');
          INSERT INTO actors (id, name, gender, height_cm, age_years) VALUES (1, 'P1', 'F', 166, 24), (2, 'P2', 'M', 180, 30);
-         INSERT INTO actors_motion (actor_id, motion_id) VALUES (1, 1), (1, 2), (2, 2);
+         INSERT INTO actors_motion (actors_id, motion_id) VALUES (1, 1), (1, 2), (2, 2);
          INSERT INTO imu_sensor (id, device, serial) VALUES (1, 'Xsens', NULL);
          INSERT INTO imu_file (id, motion_id, path, frame_count, frame_rate) VALUES
            (1, 1, 'data/GaitData/1-1_lb.txt', 3, 100), (2, 2, 'x/derived_csv/HA_001/walk_rf.csv', 2, 50);
-         INSERT INTO imu_data (file_id, frame, sensor_id, acc_x_mps2, acc_y_mps2, acc_z_mps2) VALUES
+         INSERT INTO imu_data (imu_file_id, frame, sensor_id, acc_x_mps2, acc_y_mps2, acc_z_mps2) VALUES
            (1, 0, 1, 1, 2, 3), (1, 2, 1, 4, 5, 6), (2, 0, 1, 0, 0, 9.8), (2, 3, 1, 0, 0, 9.8);",
     )
     .unwrap();

@@ -244,7 +244,7 @@ fn every_foreign_key_holds() {
         // Enforcement: a dangling reference is refused …
         let err = db
             .execute(
-                "INSERT INTO amc_data (file_id, frame, joint_id) VALUES (999, 0, 1)",
+                "INSERT INTO amc_data (amc_file_id, frame, joint_id) VALUES (999, 0, 1)",
                 &[],
             )
             .expect_err("dangling file_id");
@@ -255,7 +255,7 @@ fn every_foreign_key_holds() {
         // … and the check finds one slipped in with enforcement off.
         db.execute_batch("PRAGMA foreign_keys = OFF").expect("off");
         db.execute(
-            "INSERT INTO c3d_data (file_id, frame, marker_id) VALUES (1, 5, 77)",
+            "INSERT INTO c3d_data (c3d_file_id, frame, marker_id) VALUES (1, 5, 77)",
             &[],
         )
         .expect("accepted without enforcement");
@@ -416,7 +416,7 @@ fn amc_data_storage_per_row() {
                         Value::Null
                     }
                 }));
-                db.execute("INSERT INTO amc_data (file_id, frame, joint_id, tx, ty, tz, rx, ry, rz) VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9)", &v)
+                db.execute("INSERT INTO amc_data (amc_file_id, frame, joint_id, tx, ty, tz, rx, ry, rz) VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9)", &v)
                     .expect("row");
             }
         }

@@ -210,7 +210,41 @@ export interface ImportSummary {
 export interface TensorSpec { actors: string[]; classes: string[]; repetitions: number; frames: number; source?: string | null }
 /** A motion tensor: `data` is `shape` row-major; `motions` the motion id per slot, null where no take. */
 export interface MotionTensor { shape: number[]; channels: string[]; motions: (number | null)[]; data: Float32Array }
+/** What `migrateDatabase` did: `renamed` is empty when the database was current. */
+export interface Migration { renamed: string[]; syncRows: number; blobs: number; summary: string }
+/** One of the dissertation's example queries as printed (literal values). */
+export interface DissertationQuery { id: string; title: string; sql: string }
 "#;
+
+/// Brings a database written by an older schema (version 1, before the dissertation's
+/// attribute names) up to this one, in place and in one transaction: the columns renamed,
+/// sync frames in seconds, frame-blob channels renamed. A current database is left alone.
+#[wasm_bindgen(js_name = migrateDatabase, unchecked_return_type = "Migration")]
+pub fn migrate_database(db: &SqlJsDatabase) -> Result<JsValue, JsError> {
+    const F: &str = "migrateDatabase";
+    let mut engine = SqlJsEngine::new(db);
+    let done = fewimu_motiondb::migrate::migrate(&mut engine).map_err(|e| js_error(F, e))?;
+    js::to_js(
+        F,
+        &serde_json::json!({
+            "renamed": done.renamed,
+            "syncRows": done.sync_rows,
+            "blobs": done.blobs,
+            "summary": if done.is_empty() { String::new() } else { done.summary() },
+        }),
+    )
+}
+
+/// The dissertation's example queries (§2.1.4.2, §2.2.3.2) as printed, with literal
+/// values: `schema/dissertation/queries.sql`.
+#[wasm_bindgen(js_name = dissertationQueries, unchecked_return_type = "DissertationQuery[]")]
+pub fn dissertation_queries() -> Result<JsValue, JsError> {
+    let list: Vec<serde_json::Value> = fewimu_motiondb::dissertation_queries()
+        .iter()
+        .map(|q| serde_json::json!({ "id": q.id, "title": q.title, "sql": q.sql }))
+        .collect();
+    js::to_js("dissertationQueries", &list)
+}
 
 /// The saved queries of `schema/queries/`.
 #[wasm_bindgen(js_name = savedQueries, unchecked_return_type = "SavedQuery[]")]

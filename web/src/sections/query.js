@@ -22,9 +22,9 @@ export function mountQuery({ bridge, info, onChanged }) {
   const saved = info.savedQueries ?? [];
   const picker = h('select', { id: 'query-saved', 'aria-label': 'saved query' },
     h('option', { value: '' }, saved.length ? '— your own SQL —' : '— no saved queries in this build —'),
-    ...['human', 'quadruped'].map((schema) => {
+    ...[['human', 'Human'], ['quadruped', 'Quadruped'], ['dissertation', 'The dissertation’s queries, as printed']].map(([schema, label]) => {
       const qs = saved.filter((q) => q.schema === schema);
-      return qs.length ? h('optgroup', { label: schema === 'human' ? 'Human' : 'Quadruped' }, ...qs.map((q) => h('option', { value: q.name }, q.title))) : null;
+      return qs.length ? h('optgroup', { label }, ...qs.map((q) => h('option', { value: q.name }, q.title))) : null;
     }),
   );
   const description = h('p', { class: 'hint query-description' });
@@ -85,7 +85,8 @@ export function mountQuery({ bridge, info, onChanged }) {
   /** What the worker runs: the saved query bound by the wasm module while the text is
    * the saved one, else the editor's text with the form's values bound by name. */
   function request() {
-    if (!chosen) return { sql: editor.value };
+    // The dissertation's queries as printed have no parameters: their text is the query.
+    if (!chosen || chosen.schema === 'dissertation') return { sql: editor.value };
     const values = Object.fromEntries([...form.querySelectorAll('input[name]')].map((i) => [i.name, i.value]));
     if (editor.value === chosen.sql) return { saved: { name: chosen.name, values } };
     const params = {};

@@ -16,7 +16,7 @@ const DB_FILE = 'fewimu.sqlite';
 const STATE_FILE = 'fewimu-state.json';
 const PAGE_SIZE = 100;
 
-/** @type {{SQL: any, db: any, dbBase: string, store: any, images: any[], indexNote: string | null, origin: any, modified: boolean, restored: boolean, bytes: number, savedAt: string | null, warning: string | null, cursors: Map<number, {sql: string, params: any}>, nextCursor: number}} */
+/** @type {{SQL: any, db: any, dbBase: string, store: any, images: any[], indexNote: string | null, origin: any, modified: boolean, restored: boolean, bytes: number, savedAt: string | null, warning: string | null, migration: string | null, cursors: Map<number, {sql: string, params: any}>, nextCursor: number}} */
 const state = {
   SQL: null,
   db: null,
@@ -30,6 +30,7 @@ const state = {
   bytes: 0,
   savedAt: null,
   warning: null,
+  migration: null,
   cursors: new Map(),
   nextCursor: 1,
 };
@@ -56,7 +57,7 @@ export async function startDatabase(SQL, { dbBase, storage, restart = false } = 
   }
   if (saved?.modified && saved.bytes) {
     try {
-      replaceDb(openBytes(saved.bytes, 'the copy saved in this browser'));
+      replaceDb(...openBytes(saved.bytes, 'the copy saved in this browser'));
       state.origin = saved.origin ?? defaultOrigin();
       state.modified = true;
       state.restored = !restart;
@@ -89,7 +90,7 @@ export async function openImage({ file }, ctx) {
 
 /** Opens SQLite bytes the user chose (kept in this browser at once: they exist nowhere else). */
 export async function openFile({ bytes, name }) {
-  replaceDb(openBytes(new Uint8Array(bytes), name ?? 'database'));
+  replaceDb(...openBytes(new Uint8Array(bytes), name ?? 'database'));
   state.origin = { kind: 'file', file: name, title: name ?? 'local file', synthesized: null };
   state.restored = false;
   state.bytes = bytes.byteLength;
@@ -152,7 +153,7 @@ async function openOrigin(origin, ctx) {
     state.bytes = 0;
   } else {
     const bytes = await fetchImage(origin.file, ctx);
-    replaceDb(openBytes(bytes, origin.file));
+    replaceDb(...openBytes(bytes, origin.file));
     state.bytes = bytes.length;
   }
   state.origin = origin.kind === 'empty' ? { kind: 'empty', title: 'Empty database', synthesized: null } : origin;
@@ -201,6 +202,8 @@ async function fetchImageOnce(file, ctx, init = {}) {
   return bytes;
 }
 
+/** An SQLite image as a sql.js database, migrated to this schema: `[db, note]`, the note
+ * saying what the migration did (null when the image was current). */
 function openBytes(bytes, name) {
   let db;
   try {
@@ -210,14 +213,21 @@ function openBytes(bytes, name) {
     db?.close();
     throw new Error(`${name}: not an SQLite database (${err.message})`);
   }
-  return db;
+  try {
+    const migration = fewimu.migrateDatabase(db);
+    return [db, migration.summary ? `${name}: ${migration.summary}` : null];
+  } catch (err) {
+    db.close();
+    throw new Error(`${name}: ${err.message}`);
+  }
 }
 
-function replaceDb(db) {
+function replaceDb(db, migration = null) {
   state.db?.close();
   state.db = db;
   state.cursors.clear();
   state.warning = null;
+  state.migration = migration;
 }
 
 /** What the Library shows about the open database. */
@@ -243,7 +253,7 @@ export function describe() {
     storage: state.store.kind,
     images: state.images,
     indexNote: state.indexNote,
-    warning: state.warning,
+    warning: [state.migration, state.warning].filter(Boolean).join('; ') || null,
   };
 }
 
@@ -409,9 +419,20 @@ class NoStore {
 
 // ---------------------------------------------------------------- queries
 
-/** The saved queries of schema/queries/ (wasm `savedQueries`), [] in a build without them. */
+/** The saved queries of schema/queries/ (wasm `savedQueries`) and, as queries of the
+ * `dissertation` schema without parameters, the dissertation's queries as printed (wasm
+ * `dissertationQueries`); [] in a build without them. */
 export function savedQueries() {
-  return typeof fewimu.savedQueries === 'function' ? fewimu.savedQueries() : [];
+  if (typeof fewimu.savedQueries !== 'function') return [];
+  const printed = fewimu.dissertationQueries().map((q) => ({
+    name: `dissertation:${q.id}`,
+    title: `${q.id}: ${q.title}`,
+    description: `As the dissertation prints it (${q.id.startsWith('quadruped') ? '§2.2.3.2' : '§2.1.4.2'}): literal values, its attribute names (schema/dissertation/queries.sql).`,
+    schema: 'dissertation',
+    params: [],
+    sql: q.sql,
+  }));
+  return [...fewimu.savedQueries(), ...printed];
 }
 
 /** The statement and values to run: a saved query's values bound by the wasm module

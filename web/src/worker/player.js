@@ -106,7 +106,7 @@ export function loadMotions(db, fewimu, { motionIds }) {
         frames = fewimu.loadFrames(db, mk.table, mk.fileId);
         const channels = frames.channels;
         const labels = [];
-        for (let c = 0; c < channels.length; c += 3) labels.push(channels[c].replace(/\.x_m$/, ''));
+        for (let c = 0; c < channels.length; c += 3) labels.push(channels[c].replace(/\.x$/, ''));
         const positions = toYUp(frames.data, mk.table === 'c3d_file');
         // The C3D's events (foot strike, foot off, …) go on the annotation track.
         entry.events = d.events;

@@ -17,10 +17,12 @@ pub(super) fn named_id<E: Engine + ?Sized>(
     if let Some(&id) = cache.get(name) {
         return Ok(id);
     }
-    let select = format!("SELECT id FROM {table} WHERE name = ?1");
+    // The dissertation names a marker's name `label` (Table 2.1), a joint's `name`.
+    let column = if table == "markers" { "label" } else { "name" };
+    let select = format!("SELECT id FROM {table} WHERE {column} = ?1");
     let rows = e.query(&select, &[name.into()])?;
     let id = if rows.is_empty() {
-        let insert = format!("INSERT INTO {table} (name) VALUES (?1) RETURNING id");
+        let insert = format!("INSERT INTO {table} ({column}) VALUES (?1) RETURNING id");
         let id = insert_returning_id(e, &insert, &[name.into()])?;
         ctx.count(table, 1);
         id
@@ -201,7 +203,7 @@ pub(super) fn animal_id<E: Engine + ?Sized>(
         ctx.count("animal", 1);
         insert_returning_id(
             e,
-            "INSERT INTO animal (name, animal_type_id) VALUES (?1, ?2) RETURNING id",
+            "INSERT INTO animal (name, type_id) VALUES (?1, ?2) RETURNING id",
             &[name.into(), type_id.into()],
         )?
     } else {
@@ -273,19 +275,16 @@ pub(super) fn link_subject<E: Engine + ?Sized>(
         Subjects::Human => ("actors_motion", actor_id(e, ctx, subject, demographics)?),
         Subjects::Quadruped => ("animal_motion", animal_id(e, ctx, subject, "dog")?),
     };
-    let (col, sql_check, sql_insert) = match table {
+    let (sql_check, sql_insert) = match table {
         "actors_motion" => (
-            "actor",
-            "SELECT count(*) FROM actors_motion WHERE actor_id = ?1 AND motion_id = ?2",
-            "INSERT INTO actors_motion (actor_id, motion_id) VALUES (?1, ?2)",
+            "SELECT count(*) FROM actors_motion WHERE actors_id = ?1 AND motion_id = ?2",
+            "INSERT INTO actors_motion (actors_id, motion_id) VALUES (?1, ?2)",
         ),
         _ => (
-            "animal",
             "SELECT count(*) FROM animal_motion WHERE animal_id = ?1 AND motion_id = ?2",
             "INSERT INTO animal_motion (animal_id, motion_id) VALUES (?1, ?2)",
         ),
     };
-    let _ = col;
     let n: i64 = e.query(sql_check, &[id.into(), motion.into()])?.get(0, 0)?;
     if n == 0 {
         e.execute(sql_insert, &[id.into(), motion.into()])?;

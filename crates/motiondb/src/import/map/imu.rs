@@ -273,7 +273,7 @@ fn xsens_rows<E: Engine + ?Sized>(
 ) -> Result<()> {
     if let Some(j) = joint {
         e.execute(
-            "INSERT INTO name_map (file_id, sensor_id, joint_id) VALUES (?1, ?2, ?3)",
+            "INSERT INTO name_map (xsens_file_id, sensor_id, joint_id) VALUES (?1, ?2, ?3)",
             &[file_id.into(), sensor.into(), j.into()],
         )?;
         ctx.count("name_map", 1);
@@ -284,9 +284,9 @@ fn xsens_rows<E: Engine + ?Sized>(
         e,
         ctx,
         "xsens_data",
-        "INSERT INTO xsens_data (file_id, frame, sensor_id, ori_w, ori_x, ori_y, ori_z, \
-         acc_x_mps2, acc_y_mps2, acc_z_mps2, gyr_x_rads, gyr_y_rads, gyr_z_rads, mag_x_au, \
-         mag_y_au, mag_z_au) VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10, ?11, ?12, \
+        "INSERT INTO xsens_data (xsens_file_id, frame, sensor_id, sens_ornt_w, sens_ornt_x, \
+         sens_ornt_y, sens_ornt_z, sens_acc_x, sens_acc_y, sens_acc_z, sens_gyr_x, sens_gyr_y, \
+         sens_gyr_z, sens_mag_x, sens_mag_y, sens_mag_z) VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10, ?11, ?12, \
          ?13, ?14, ?15, ?16)",
         16,
         rec.samples(),
@@ -324,7 +324,7 @@ fn imu_rows<E: Engine + ?Sized>(
         e,
         ctx,
         "imu_data",
-        "INSERT INTO imu_data (file_id, frame, sensor_id, joint_id, acc_x_mps2, acc_y_mps2, \
+        "INSERT INTO imu_data (imu_file_id, frame, sensor_id, joint_id, acc_x_mps2, acc_y_mps2, \
          acc_z_mps2, gyr_x_rads, gyr_y_rads, gyr_z_rads, mag_x_ut, mag_y_ut, mag_z_ut, \
          temperature_c) VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10, ?11, ?12, ?13, ?14)",
         14,

@@ -30,10 +30,11 @@ pub(super) fn marker_rows<E: Engine + ?Sized>(
     }
     let n = m.labels.len();
     let frames = m.frames();
+    let key = table.replace("_data", "_file_id");
     let (sql, width) = if residuals {
         (
             format!(
-                "INSERT INTO {table} (file_id, frame, marker_id, x_m, y_m, z_m, residual) \
+                "INSERT INTO {table} ({key}, frame, marker_id, x, y, z, residual) \
                  VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7)"
             ),
             7,
@@ -41,7 +42,7 @@ pub(super) fn marker_rows<E: Engine + ?Sized>(
     } else {
         (
             format!(
-                "INSERT INTO {table} (file_id, frame, marker_id, x_m, y_m, z_m) \
+                "INSERT INTO {table} ({key}, frame, marker_id, x, y, z) \
                  VALUES (?1, ?2, ?3, ?4, ?5, ?6)"
             ),
             6,
@@ -92,7 +93,7 @@ pub(super) fn unique_labels(labels: &[String]) -> Vec<String> {
 pub(super) fn marker_channel_names(m: &MarkerData) -> Vec<String> {
     unique_labels(&m.labels)
         .iter()
-        .flat_map(|l| ["x_m", "y_m", "z_m"].map(|c| format!("{l}.{c}")))
+        .flat_map(|l| ["x", "y", "z"].map(|c| format!("{l}.{c}")))
         .collect()
 }
 
@@ -117,7 +118,7 @@ pub(super) fn import_c3d<E: Engine + ?Sized>(
             (frames as i64).into(),
             rate.into(),
             if take.source.is_some() {
-                Value::Integer(0)
+                Value::Real(0.0)
             } else {
                 Value::Null
             },
@@ -146,7 +147,7 @@ pub(super) fn import_c3d<E: Engine + ?Sized>(
         let a = &c.analog;
         for (i, l) in a.labels.iter().enumerate() {
             e.execute(
-                "INSERT INTO c3d_analog_channel (file_id, channel, label, unit) VALUES (?1, ?2, ?3, ?4)",
+                "INSERT INTO c3d_analog_channel (c3d_file_id, channel, label, unit) VALUES (?1, ?2, ?3, ?4)",
                 &[
                     file_id.into(),
                     (i as i64).into(),
@@ -161,7 +162,7 @@ pub(super) fn import_c3d<E: Engine + ?Sized>(
             e,
             ctx,
             "c3d_analog_data",
-            "INSERT INTO c3d_analog_data (file_id, sample, channel, value) VALUES (?1, ?2, ?3, ?4)",
+            "INSERT INTO c3d_analog_data (c3d_file_id, sample, channel, value) VALUES (?1, ?2, ?3, ?4)",
             4,
             a.samples() * nch,
             |r, out| {
@@ -174,7 +175,7 @@ pub(super) fn import_c3d<E: Engine + ?Sized>(
     }
     for ev in &c.events {
         e.execute(
-            "INSERT INTO c3d_event (file_id, label, context, time_s, frame) VALUES (?1, ?2, ?3, ?4, ?5)",
+            "INSERT INTO c3d_event (c3d_file_id, label, context, time_s, frame) VALUES (?1, ?2, ?3, ?4, ?5)",
             &[
                 file_id.into(),
                 ev.label.as_str().into(),
@@ -200,7 +201,7 @@ pub(super) fn import_c3d<E: Engine + ?Sized>(
             .collect::<Vec<_>>()
             .join(",");
         e.execute(
-            "INSERT INTO c3d_force_platform (file_id, platform, type, corners, origin) \
+            "INSERT INTO c3d_force_platform (c3d_file_id, platform, type, corners, origin) \
              VALUES (?1, ?2, ?3, ?4, ?5)",
             &[
                 file_id.into(),

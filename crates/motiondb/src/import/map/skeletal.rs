@@ -362,7 +362,7 @@ pub(super) fn skeletal_file<E: Engine + ?Sized>(
             path.into(),
             (frames as i64).into(),
             rate_hz.into(),
-            0i64.into(),
+            Value::Real(0.0),
             value,
         ],
     )?;
@@ -396,7 +396,7 @@ pub(super) fn joint_rows<E: Engine + ?Sized>(
     let columns = ["tx", "ty", "tz", "rx", "ry", "rz", "l"][..value_cols].join(", ");
     let marks: Vec<String> = (1..=3 + value_cols).map(|i| format!("?{i}")).collect();
     let sql = format!(
-        "INSERT INTO {data_table} (file_id, frame, joint_id, {columns}) VALUES ({})",
+        "INSERT INTO {data_table} ({file_table}_id, frame, joint_id, {columns}) VALUES ({})",
         marks.join(", ")
     );
     let n = slots.len();
@@ -478,7 +478,7 @@ pub(super) fn physics<E: Engine + ?Sized>(
     }
     let female: i64 = e
         .query(
-            "SELECT count(*) FROM actors_motion am JOIN actors a ON a.id = am.actor_id \
+            "SELECT count(*) FROM actors_motion am JOIN actors a ON a.id = am.actors_id \
              WHERE am.motion_id = ?1 AND a.gender = 'F'",
             &[motion_id.into()],
         )?
