@@ -117,8 +117,9 @@ pub enum StepFill {
 }
 
 /// Builds per-frame states: each reliable step (one whose `end` is a later contact)
-/// writes its frames as `fill` says; frames standing still get both feet on the ground;
-/// the rest stays unreliable.
+/// writes its frames as `fill` says; frames standing still get both feet on the ground,
+/// also where a step was found (a trunk that still is not walking: arm motions move it
+/// enough for the step score); the rest stays unreliable.
 pub fn states_from_steps(
     rate_hz: f64,
     frames: usize,
@@ -128,12 +129,6 @@ pub fn states_from_steps(
 ) -> Contacts {
     let mut left = vec![FootState::Unreliable; frames];
     let mut right = vec![FootState::Unreliable; frames];
-    for (i, still) in stationary.iter().enumerate() {
-        if *still {
-            left[i] = FootState::Contact;
-            right[i] = FootState::Contact;
-        }
-    }
     let mut key_frames = Vec::new();
     for s in &steps {
         if s.end <= s.ic {
@@ -157,6 +152,13 @@ pub fn states_from_steps(
             } else {
                 FootState::NoContact
             };
+        }
+    }
+    // Standing still wins over a step found there (a still trunk is not walking).
+    for (i, still) in stationary.iter().enumerate().take(frames) {
+        if *still {
+            left[i] = FootState::Contact;
+            right[i] = FootState::Contact;
         }
     }
     Contacts {
@@ -185,4 +187,46 @@ pub fn stationary_frames(
         .zip(&mean_sq)
         .map(|(m, m2)| (m2 - m * m).max(0.0).sqrt() < threshold_mps2)
         .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn standing_still_wins_over_a_step_found_there() {
+        // Two steps over frames 0–20 and 20–40; frames 25–34 are still (say, waving
+        // arms move the trunk enough for a step score, but not its acceleration's
+        // magnitude): both feet are down there, the steps keep the rest.
+        let step = |ic, foot, end| Step {
+            ic,
+            foot,
+            end,
+            score: 1.0,
+            fc: None,
+        };
+        let steps = vec![step(0, Foot::Left, 20), step(20, Foot::Right, 40)];
+        let still: Vec<bool> = (0..50).map(|i| (25..35).contains(&i)).collect();
+        let c = states_from_steps(100.0, 50, steps, still, StepFill::Binary);
+        for i in 25..35 {
+            assert_eq!(
+                (c.left[i], c.right[i]),
+                (FootState::Contact, FootState::Contact),
+                "frame {i}"
+            );
+        }
+        assert_eq!(
+            (c.left[22], c.right[22]),
+            (FootState::NoContact, FootState::Contact)
+        );
+        assert_eq!(
+            (c.left[10], c.right[10]),
+            (FootState::Contact, FootState::NoContact)
+        );
+        assert_eq!(
+            c.left[45],
+            FootState::Unreliable,
+            "neither a step nor still"
+        );
+    }
 }

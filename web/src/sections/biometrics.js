@@ -14,7 +14,7 @@
 // signal, the strip, the step table) and biometrics-eval.js (the evaluation); this
 // module keeps the source, the model and the jobs, and hands the panels a small state
 // object.
-import { h, plural, progressRow, dropFiles } from './ui.js';
+import { h, plural, progressRow, jobRow, dropFiles } from './ui.js';
 import { BiometricsClient } from '../clients/biometrics.js';
 import { PLACEMENTS, FEATURE_SETS } from './biometrics-names.js';
 import { mountStepPlots } from './biometrics-plots.js';
@@ -85,7 +85,8 @@ export function mountBiometrics(root, bridge = window.fewimu?.bridge) {
   const status = h('span', { class: 'hint an-status', id: 'bm-status', 'aria-live': 'polite' });
   const facts = h('div', { class: 'facts', id: 'bm-facts' }, 'Choose a walking recording of the database (or a file); then train a model on the database’s subjects, or load one.');
   const error = h('p', { class: 'error', id: 'bm-error', role: 'alert', hidden: true });
-  const { el: progress, bar: progressBar, text: progressText, cancel: cancelBtn } = progressRow('bm');
+  const progressParts = progressRow('bm');
+  const { el: progress, bar: progressBar } = progressParts;
   // What the panels read of this view, and call in it.
   const st = {
     root,
@@ -139,21 +140,9 @@ export function mountBiometrics(root, bridge = window.fewimu?.bridge) {
   }
 
   // ---- long jobs: progress, elapsed time, cancel
-  let tick = null;
+  const jobs = jobRow(progressParts, root, [trainBtn, evRun, loadBtn]);
   function startJob(kind, text) {
-    job?.controller.abort();
-    const controller = new AbortController();
-    job = { controller, kind, t0: performance.now(), text };
-    progress.hidden = false;
-    progressBar.removeAttribute('value');
-    const show = () => {
-      progressText.textContent = `${job.text} · ${((performance.now() - job.t0) / 1000).toFixed(0)} s`;
-    };
-    show();
-    clearInterval(tick);
-    tick = setInterval(() => job && show(), 500);
-    root.dataset.job = kind;
-    for (const b of [trainBtn, evRun, loadBtn]) b.disabled = true;
+    job = jobs.start(kind, text);
     return job;
   }
   function onProgress(p) {
@@ -171,16 +160,9 @@ export function mountBiometrics(root, bridge = window.fewimu?.bridge) {
     }
   }
   function endJob(mine) {
-    if (job !== mine) return;
+    if (!jobs.end(mine)) return;
     job = null;
-    clearInterval(tick);
-    progress.hidden = true;
-    delete root.dataset.job;
-    trainBtn.disabled = false;
-    evRun.disabled = false;
-    loadBtn.disabled = false;
   }
-  cancelBtn.addEventListener('click', () => job?.controller.abort());
 
   // ---- the model
   function describeModel(m) {

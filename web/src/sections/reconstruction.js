@@ -9,7 +9,7 @@
 // frame and frames per second as cards. Everything heavy runs in the worker.
 import uPlot from 'uplot';
 import 'uplot/dist/uPlot.min.css';
-import { h, FONT, hex, fmt, plural, card, swatch, progressRow } from './ui.js';
+import { h, FONT, hex, fmt, plural, card, swatch, progressRow, jobRow } from './ui.js';
 import { ReconstructionClient } from '../clients/reconstruction.js';
 import { SkeletonViewer, PALETTE } from '../viewer/skeleton-viewer.js';
 
@@ -81,7 +81,8 @@ export function mountReconstruction(root, bridge = window.fewimu?.bridge) {
   const status = h('span', { class: 'hint an-status', id: 'rc-status', 'aria-live': 'polite' });
   const facts = h('div', { class: 'facts', id: 'rc-facts' }, 'Build a knowledge base from the database’s motions (or choose a stored one), pick a test motion, then reconstruct it.');
   const error = h('p', { class: 'error', id: 'rc-error', role: 'alert', hidden: true });
-  const { el: progress, bar: progressBar, text: progressText, cancel: cancelBtn } = progressRow('rc');
+  const progressParts = progressRow('rc');
+  const { el: progress, bar: progressBar } = progressParts;
   const cards = h('div', { class: 'an-cards', id: 'rc-cards' });
   const stage = h('div', { class: 'stage rc-stage', id: 'rc-stage' });
   const playBtn = h('button', { type: 'button', id: 'rc-play' }, 'Pause');
@@ -104,7 +105,6 @@ export function mountReconstruction(root, bridge = window.fewimu?.bridge) {
   // ---- state
   let info = null; // reconstructionOptions
   let job = null;
-  let tick = null;
   let result = null;
   let chart = null;
   let viewer = null;
@@ -114,33 +114,17 @@ export function mountReconstruction(root, bridge = window.fewimu?.bridge) {
     error.hidden = !message;
   }
 
+  const jobs = jobRow(progressParts, root, [buildBtn, runBtn, deleteBtn]);
   function startJob(kind, text) {
-    job?.controller.abort();
-    const controller = new AbortController();
-    job = { controller, kind, t0: performance.now(), text };
-    progress.hidden = false;
-    progressBar.removeAttribute('value');
-    const show = () => {
-      if (job) progressText.textContent = `${job.text} · ${((performance.now() - job.t0) / 1000).toFixed(0)} s`;
-    };
-    show();
-    clearInterval(tick);
-    tick = setInterval(show, 500);
-    root.dataset.job = kind;
-    for (const b of [buildBtn, runBtn, deleteBtn]) b.disabled = true;
+    job = jobs.start(kind, text);
     return job;
   }
   function endJob(mine) {
-    if (job !== mine) return;
+    if (!jobs.end(mine)) return;
     job = null;
-    clearInterval(tick);
-    progress.hidden = true;
-    delete root.dataset.job;
-    buildBtn.disabled = false;
     deleteBtn.disabled = !baseSel.value;
     runBtn.disabled = !baseSel.value || !motionSel.value;
   }
-  cancelBtn.addEventListener('click', () => job?.controller.abort());
 
   function onProgress(p) {
     if (!job) return;

@@ -69,6 +69,47 @@ export function progressRow(prefix) {
   return { el, bar, text, cancel };
 }
 
+/**
+ * One long job at a time on a progress row (`progressRow`): `start(kind, text)` aborts the
+ * one running, shows the row with the elapsed time (`job.text` may change as it goes),
+ * marks `root.dataset.job` and disables `buttons`; `end(job)` undoes that if `job` is
+ * still the current one (and says whether it was); Cancel aborts the job's controller.
+ */
+export function jobRow(row, root, buttons) {
+  let job = null;
+  let tick = null;
+  const show = () => {
+    if (job) row.text.textContent = `${job.text} · ${((performance.now() - job.t0) / 1000).toFixed(0)} s`;
+  };
+  row.cancel.addEventListener('click', () => job?.controller.abort());
+  return {
+    get current() {
+      return job;
+    },
+    start(kind, text) {
+      job?.controller.abort();
+      job = { controller: new AbortController(), kind, t0: performance.now(), text };
+      row.el.hidden = false;
+      row.bar.removeAttribute('value');
+      show();
+      clearInterval(tick);
+      tick = setInterval(show, 500);
+      root.dataset.job = kind;
+      for (const b of buttons) b.disabled = true;
+      return job;
+    },
+    end(mine) {
+      if (job !== mine) return false;
+      job = null;
+      clearInterval(tick);
+      row.el.hidden = true;
+      delete root.dataset.job;
+      for (const b of buttons) b.disabled = false;
+      return true;
+    },
+  };
+}
+
 /** Whether a drag carries files. */
 export const isFileDrag = (e) => [...(e.dataTransfer?.types ?? [])].includes('Files');
 

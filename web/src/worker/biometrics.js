@@ -9,6 +9,7 @@
 // gets its summary, and its bytes only when it asks to save it.
 
 import { withImu } from './imu-source.js';
+import { envelope } from './envelope.js';
 
 export const PLACEMENT_NAMES = { lb: 'lower back', lf: 'left foot', rf: 'right foot' };
 /** Most points of the signal plot; longer recordings become a min/max envelope. */
@@ -263,30 +264,8 @@ export function modelBytes({ modelId }) {
 
 /** The signal plot: time and vertical acceleration, or a min/max envelope beyond `max`. */
 export function signalSeries(vertical, rateHz, max = MAX_SIGNAL_POINTS) {
-  const n = vertical.length;
-  if (n <= max) {
-    const t = new Float64Array(n);
-    for (let i = 0; i < n; i++) t[i] = i / rateHz;
-    return { t, v: vertical, decimated: 1 };
-  }
-  const per = Math.ceil((2 * n) / max);
-  const buckets = Math.ceil(n / per);
-  const t = new Float64Array(2 * buckets);
-  const v = new Float32Array(2 * buckets);
-  for (let b = 0; b < buckets; b++) {
-    const lo = b * per;
-    const hi = Math.min(n, lo + per);
-    let a = Infinity, z = -Infinity;
-    for (let i = lo; i < hi; i++) {
-      if (vertical[i] < a) a = vertical[i];
-      if (vertical[i] > z) z = vertical[i];
-    }
-    t[2 * b] = lo / rateHz;
-    t[2 * b + 1] = (hi - 1) / rateHz;
-    v[2 * b] = a;
-    v[2 * b + 1] = z;
-  }
-  return { t, v, decimated: per };
+  const { t, curves: [v], decimated } = envelope([vertical], rateHz, max);
+  return { t, v, decimated };
 }
 
 /**

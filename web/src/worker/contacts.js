@@ -13,6 +13,7 @@ export const FORWARD_AXES = {
   mobilised: [0, 0, 1], // Mobilise-D: x up, y medio-lateral, z forward
 };
 import { withImu } from './imu-source.js';
+import { envelope } from './envelope.js';
 
 /** Most points of the input plot; longer recordings become a min/max envelope. */
 export const MAX_SIGNAL_POINTS = 200_000;
@@ -51,42 +52,11 @@ export function runs(states, skip = -1) {
  * peak, so steps still show).
  */
 export function signalSeries(acc, vertical, rateHz, max = MAX_SIGNAL_POINTS) {
-  const n = vertical.length;
   const g = 9.80665;
-  const norm = (i) => Math.sqrt(acc[3 * i] ** 2 + acc[3 * i + 1] ** 2 + acc[3 * i + 2] ** 2) - g;
-  if (n <= max) {
-    const t = new Float64Array(n);
-    const a = new Float32Array(n);
-    for (let i = 0; i < n; i++) {
-      t[i] = i / rateHz;
-      a[i] = norm(i);
-    }
-    return { t, norm: a, vertical, decimated: 1 };
-  }
-  const per = Math.ceil((2 * n) / max);
-  const buckets = Math.ceil(n / per);
-  const t = new Float64Array(2 * buckets);
-  const a = new Float32Array(2 * buckets);
-  const v = new Float32Array(2 * buckets);
-  for (let b = 0; b < buckets; b++) {
-    const lo = b * per;
-    const hi = Math.min(n, lo + per);
-    let aMin = Infinity, aMax = -Infinity, vMin = Infinity, vMax = -Infinity;
-    for (let i = lo; i < hi; i++) {
-      const x = norm(i);
-      if (x < aMin) aMin = x;
-      if (x > aMax) aMax = x;
-      if (vertical[i] < vMin) vMin = vertical[i];
-      if (vertical[i] > vMax) vMax = vertical[i];
-    }
-    t[2 * b] = lo / rateHz;
-    t[2 * b + 1] = (hi - 1) / rateHz;
-    a[2 * b] = aMin;
-    a[2 * b + 1] = aMax;
-    v[2 * b] = vMin;
-    v[2 * b + 1] = vMax;
-  }
-  return { t, norm: a, vertical: v, decimated: per };
+  const norm = new Float32Array(vertical.length);
+  for (let i = 0; i < norm.length; i++) norm[i] = Math.sqrt(acc[3 * i] ** 2 + acc[3 * i + 1] ** 2 + acc[3 * i + 2] ** 2) - g;
+  const { t, curves: [a, v], decimated } = envelope([norm, vertical], rateHz, max);
+  return { t, norm: a, vertical: v, decimated };
 }
 
 /**
