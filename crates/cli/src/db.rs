@@ -19,6 +19,10 @@ fn migrate_reporting(e: &mut dyn Engine, db: &str) -> Result<(), Error> {
     Ok(())
 }
 
+/// The prefix of the dissertation's queries as printed among the saved ones
+/// (`dissertation:human-5`), as in the app's query console.
+pub const DISSERTATION: &str = "dissertation:";
+
 /// A database named on the command line: a SQLite file or a `postgres://` URL; an
 /// existing image of an older schema is migrated.
 pub fn open(db: &str) -> Result<(Box<dyn Engine>, bool), Error> {
@@ -436,6 +440,23 @@ pub fn query(
         .map(|p| parse_param(p))
         .collect::<Result<Vec<_>, _>>()?;
     let (text, values) = match (saved, sql) {
+        (Some(name), None) if name.starts_with(DISSERTATION) => {
+            let id = &name[DISSERTATION.len()..];
+            let all = fewimu_motiondb::dissertation_queries();
+            let q = all.iter().find(|q| q.id == id).ok_or_else(|| {
+                let ids: Vec<&str> = all.iter().map(|q| q.id).collect();
+                Error::Usage(format!(
+                    "--saved {name}: no such query of the dissertation (there are: {})",
+                    ids.join(", ")
+                ))
+            })?;
+            if !given.is_empty() {
+                return Err(Error::Usage(format!(
+                    "--saved {name}: the dissertation's queries take no --param (their values are literals)"
+                )));
+            }
+            (q.sql.to_owned(), Vec::new())
+        }
         (Some(name), None) => {
             let q = saved_query(name).map_err(|e| Error::Db(db.to_owned(), e))?;
             let values = bind_values(&q, &given).map_err(|e| Error::Db(db.to_owned(), e))?;

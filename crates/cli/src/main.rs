@@ -81,7 +81,7 @@ enum Command {
     Import(ImportCmd),
     /// Run a saved query (schema/queries/) or SQL on a motion database.
     Query(QueryCmd),
-    /// List the saved queries with their parameters.
+    /// List the saved queries with their parameters, and the dissertation's as printed.
     Queries,
     /// Build the demo database (procedural motions, marked synthesized) into a new
     /// SQLite file.
@@ -328,7 +328,8 @@ struct ImportCmd {
 struct QueryCmd {
     /// The database (SQLite file or postgres:// URL).
     db: String,
-    /// A saved query by name.
+    /// A saved query by name (`fewimu queries` lists them); `dissertation:<id>` runs one
+    /// of the dissertation's queries as printed.
     #[arg(long, conflicts_with = "sql")]
     saved: Option<String>,
     /// SQL text; `:name` parameters take --param values.
@@ -1152,6 +1153,15 @@ fn queries(out: &mut impl Write) -> Result<(), Error> {
             q.schema,
             q.title,
             params.join(" ")
+        )?;
+    }
+    for q in fewimu_motiondb::dissertation_queries() {
+        writeln!(
+            out,
+            "{}{}\t[dissertation] {}",
+            db::DISSERTATION,
+            q.id,
+            q.title
         )?;
     }
     Ok(())

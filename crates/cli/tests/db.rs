@@ -275,4 +275,39 @@ fn an_old_image_is_migrated_when_opened() {
     let again = fewimu(&["query", db_s, "--saved", "all_actors", "--json"]);
     assert!(again.status.success());
     assert!(!String::from_utf8_lossy(&again.stderr).contains("migrated"));
+    // The dissertation's queries as printed, by the app's names; listed by `queries`.
+    let list = fewimu(&["queries"]);
+    let list = String::from_utf8_lossy(&list.stdout).into_owned();
+    assert_eq!(
+        list.lines()
+            .filter(|l| l.starts_with("dissertation:"))
+            .count(),
+        12,
+        "{list}"
+    );
+    let animals = json(&fewimu(&[
+        "query",
+        db_s,
+        "--saved",
+        "dissertation:quadruped-1",
+        "--json",
+    ]));
+    assert_eq!(animals["row_count"], 1);
+    assert!(animals["columns"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .any(|c| c == "type_id"));
+    let bad = fewimu(&["query", db_s, "--saved", "dissertation:human-9"]);
+    assert!(!bad.status.success());
+    assert!(String::from_utf8_lossy(&bad.stderr).contains("there are: human-1"));
+    let literal = fewimu(&[
+        "query",
+        db_s,
+        "--saved",
+        "dissertation:human-1",
+        "--param",
+        "x=1",
+    ]);
+    assert!(String::from_utf8_lossy(&literal.stderr).contains("take no --param"));
 }
