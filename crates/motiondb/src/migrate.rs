@@ -56,18 +56,15 @@ pub const RENAMED_COLUMNS: &[(&str, &str, &str)] = &[
     ("delsys_emg_data", "file_id", "delsys_emg_file_id"),
 ];
 
-/// The tables whose `sync_frame` version 1 held as a frame number (version 2: seconds).
-/// `motion_camera` has no rate of its own; its sync frame is left as it was.
-pub const SYNC_FRAME_TABLES: &[&str] = &[
-    "amc_file",
-    "bvh_file",
-    "c3d_file",
-    "trc_file",
-    "xsens_file",
-    "imu_file",
-    "delsys_file",
-    "delsys_emg_file",
-];
+/// The tables whose `sync_frame` version 1 held as a frame number (version 2: seconds):
+/// every table of frames ([`crate::FRAME_TABLES`]) and the Delsys files. `motion_camera`
+/// has no rate of its own; its sync frame is left as it was.
+pub fn sync_frame_tables() -> impl Iterator<Item = &'static str> {
+    crate::FRAME_TABLES
+        .iter()
+        .copied()
+        .chain(["delsys_file", "delsys_emg_file"])
+}
 
 /// What [`migrate`] did.
 #[derive(Debug, Clone, Default, PartialEq, Eq)]
@@ -137,7 +134,7 @@ pub fn migrate<E: Engine + ?Sized>(e: &mut E) -> Result<Migration> {
                 done.renamed.push(format!("{table}.{old} → {new}"));
             }
         }
-        for table in SYNC_FRAME_TABLES {
+        for table in sync_frame_tables() {
             if has_table(e, table)? {
                 // PostgreSQL types a column strictly: version 1 declared it INTEGER.
                 // (SQLite's INTEGER affinity keeps a fraction as it is.)

@@ -3,6 +3,25 @@
 use super::*;
 use std::collections::HashMap;
 
+/// The id of the row `select` finds with `key`, else of the row `insert` adds with
+/// `values` (counted under `table`): the importer's find-or-add of shared rows.
+pub(super) fn find_or_insert<E: Engine + ?Sized>(
+    e: &mut E,
+    ctx: &mut Context<'_>,
+    table: &'static str,
+    select: &str,
+    key: &[Value],
+    insert: &str,
+    values: &[Value],
+) -> Result<i64> {
+    let rows = e.query(select, key)?;
+    if !rows.is_empty() {
+        return rows.get(0, 0);
+    }
+    ctx.count(table, 1);
+    insert_returning_id(e, insert, values)
+}
+
 pub(super) fn named_id<E: Engine + ?Sized>(
     e: &mut E,
     ctx: &mut Context<'_>,
@@ -19,16 +38,15 @@ pub(super) fn named_id<E: Engine + ?Sized>(
     }
     // The dissertation names a marker's name `label` (Table 2.1), a joint's `name`.
     let column = if table == "markers" { "label" } else { "name" };
-    let select = format!("SELECT id FROM {table} WHERE {column} = ?1");
-    let rows = e.query(&select, &[name.into()])?;
-    let id = if rows.is_empty() {
-        let insert = format!("INSERT INTO {table} ({column}) VALUES (?1) RETURNING id");
-        let id = insert_returning_id(e, &insert, &[name.into()])?;
-        ctx.count(table, 1);
-        id
-    } else {
-        rows.get(0, 0)?
-    };
+    let id = find_or_insert(
+        e,
+        ctx,
+        table,
+        &format!("SELECT id FROM {table} WHERE {column} = ?1"),
+        &[name.into()],
+        &format!("INSERT INTO {table} ({column}) VALUES (?1) RETURNING id"),
+        &[name.into()],
+    )?;
     let cache = match table {
         "joints" => &mut ctx.cache.joints,
         _ => &mut ctx.cache.markers,

@@ -350,20 +350,15 @@ pub(super) fn sensor_id<E: Engine + ?Sized>(
     if let Some(&id) = ctx.cache.named.get(&(table, serial.to_owned())) {
         return Ok(id);
     }
-    let rows = e.query(
+    let id = find_or_insert(
+        e,
+        ctx,
+        "xsens_info",
         "SELECT id FROM xsens_info WHERE serial = ?1",
         &[serial.into()],
+        "INSERT INTO xsens_info (name, serial) VALUES (?1, ?2) RETURNING id",
+        &[name.into(), serial.into()],
     )?;
-    let id = if rows.is_empty() {
-        ctx.count("xsens_info", 1);
-        insert_returning_id(
-            e,
-            "INSERT INTO xsens_info (name, serial) VALUES (?1, ?2) RETURNING id",
-            &[name.into(), serial.into()],
-        )?
-    } else {
-        rows.get(0, 0)?
-    };
     ctx.cache.named.insert((table, serial.to_owned()), id);
     Ok(id)
 }
@@ -378,20 +373,15 @@ pub(super) fn imu_sensor_id<E: Engine + ?Sized>(
     if let Some(&id) = ctx.cache.named.get(&("imu_sensor", key.clone())) {
         return Ok(id);
     }
-    let rows = e.query(
+    let id = find_or_insert(
+        e,
+        ctx,
+        "imu_sensor",
         "SELECT id FROM imu_sensor WHERE device = ?1 AND serial = ?2",
         &[device.into(), serial.into()],
+        "INSERT INTO imu_sensor (device, serial) VALUES (?1, ?2) RETURNING id",
+        &[device.into(), serial.into()],
     )?;
-    let id = if rows.is_empty() {
-        ctx.count("imu_sensor", 1);
-        insert_returning_id(
-            e,
-            "INSERT INTO imu_sensor (device, serial) VALUES (?1, ?2) RETURNING id",
-            &[device.into(), serial.into()],
-        )?
-    } else {
-        rows.get(0, 0)?
-    };
     ctx.cache.named.insert(("imu_sensor", key), id);
     Ok(id)
 }
